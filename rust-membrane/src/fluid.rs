@@ -1,0 +1,64 @@
+//! The one door to a fluid solver. The coupling driver (DESIGN §4) sees only [`FluidSolver`];
+//! the pure-Rust FEM solver (`fluid::rust_fem`) and the ZeroMQ client of the FEniCSx server
+//! (`fluid::zmq_client`) are its two implementations.
+//!
+//! All quantities are SI: positions in m, forces in N/m (force per unit depth of the 2-D
+//! channel, i.e. the point forces `F_j` of Eq. 18 as DESIGN §3 reduces it), velocities in m/s,
+//! pressures in Pa.
+
+use nalgebra::Vector2;
+use std::path::Path;
+
+/// What a trial solve of one time step returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepResult {
+    /// `u^{n+1}(X_j)`, sampled with the same basis values that spread the forces.
+    pub velocities: Vec<Vector2<f64>>,
+    /// `p_in − p_out`: mean of p over the inlet (p_out = 0).
+    pub inlet_pressure: f64,
+}
+
+/// Errors a fluid reports; the driver stops the run with this message.
+#[derive(Debug, thiserror::Error)]
+pub enum FluidError {
+    #[error("a membrane point at ({x:.6e}, {y:.6e}) m lies outside the fluid domain")]
+    PointOutside { x: f64, y: f64 },
+    #[error("the fluid solve failed: {0}")]
+    Solve(String),
+    #[error("the fluid peer is gone: {0}")]
+    Peer(String),
+    #[error("{0}")]
+    Other(String),
+}
+
+/// A fluid solver advancing `u^n → u^{n+1}` with point forces at membrane points.
+pub trait FluidSolver {
+    /// Short name for logs and summaries ("rust q2-p1disc", "fenicsx q2-q1", ...).
+    fn name(&self) -> String;
+
+    /// Put the fluid in its initial state at t = 0 (rest, or the steady single-phase flow,
+    /// as the case says) and commit it.
+    fn initialise(&mut self) -> Result<(), FluidError>;
+
+    /// Trial solve of one step of size `dt` from the committed state, with point forces
+    /// `forces[j]` at `positions[j]`; returns the velocities at the same positions.
+    /// Calling it again before `commit` discards the previous trial.
+    fn solve_step(
+        &mut self,
+        dt: f64,
+        positions: &[Vector2<f64>],
+        forces: &[Vector2<f64>],
+    ) -> Result<StepResult, FluidError>;
+
+    /// Accept the last trial solve as the new committed state `u^{n+1}`.
+    fn commit(&mut self) -> Result<(), FluidError>;
+
+    /// Drop the last trial solve (the committed state is unchanged).
+    fn rewind(&mut self) -> Result<(), FluidError>;
+
+    /// The steady single-phase inlet pressure at the case's Re (no capsule), in Pa.
+    fn single_phase_pressure(&mut self) -> Result<f64, FluidError>;
+
+    /// Write the committed fields (u, p) at time `t` into the run directory.
+    fn write_fields(&mut self, dir: &Path, step: usize, t: f64) -> Result<(), FluidError>;
+}
