@@ -4,5 +4,6 @@
 
 pub mod case;
 pub mod channel;
+pub mod mesh;
 
 pub use channel::Channel;

@@ -1,0 +1,3 @@
+//! The `capsule` subcommands, one module each.
+
+pub mod run;
