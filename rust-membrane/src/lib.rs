@@ -2,3 +2,4 @@
 //! advection (Eq. 11), the strong-coupling driver (DESIGN §4) and the fluid interface.
 
 pub mod fluid;
+pub mod membrane;

@@ -1,0 +1,100 @@
+//! The one kernel of the Hookean segments (Eqs. 8–10, 18), shared by the half membrane (an
+//! open polyline) and the full ring (a closed loop), so that the two can be compared.
+//!
+//! Segment `j` joins node `j` to node `j+1` (to node 0 for the last segment of a closed
+//! loop). Its tension is `T_j = E/(1−ν²)(ℓ_j/ℓ0_j − 1)` and it pulls its two end nodes
+//! towards each other with the line force `h T_j t_j`: node `j` gets `+h T_j t_j`, node `j+1`
+//! gets `−h T_j t_j`. Summed per node this is `F_k = h (T_k t_k − T_{k−1} t_{k−1})`, which is
+//! `−∂W/∂X_k` of `W = Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`. Because every segment adds
+//! an equal and opposite pair along its own direction, the forces of a closed loop have zero
+//! sum and zero torque to rounding.
+
+use super::MembraneParams;
+use nalgebra::Vector2;
+
+/// Connectivity of the nodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Topology {
+    /// `N` nodes, `N − 1` segments (the half membrane).
+    Open,
+    /// `N` nodes, `N` segments, the last joining node `N−1` to node 0 (the full ring).
+    Closed,
+}
+
+impl Topology {
+    pub(crate) fn segments(self, nodes: usize) -> usize {
+        match self {
+            Topology::Open => nodes.saturating_sub(1),
+            Topology::Closed => nodes,
+        }
+    }
+}
+
+/// The vector `X_{j+1} − X_j` of segment `j`.
+fn chord(x: &[Vector2<f64>], j: usize) -> Vector2<f64> {
+    x[(j + 1) % x.len()] - x[j]
+}
+
+/// Segment lengths `ℓ_j`.
+pub(crate) fn lengths(x: &[Vector2<f64>], topology: Topology) -> Vec<f64> {
+    (0..topology.segments(x.len()))
+        .map(|j| chord(x, j).norm())
+        .collect()
+}
+
+/// Segment tensions `T_j = E/(1−ν²)(ℓ_j/ℓ0_j − 1)` (Pa).
+pub(crate) fn tensions(
+    x: &[Vector2<f64>],
+    rest_lengths: &[f64],
+    stiffness: f64,
+    topology: Topology,
+) -> Vec<f64> {
+    debug_assert_eq!(rest_lengths.len(), topology.segments(x.len()));
+    rest_lengths
+        .iter()
+        .enumerate()
+        .map(|(j, &l0)| stiffness * (chord(x, j).norm() / l0 - 1.0))
+        .collect()
+}
+
+/// Nodal forces on the fluid `F_k = h (T_k t_k − T_{k−1} t_{k−1})` (N/m), with no end-node
+/// treatment: an open polyline's end nodes get `h T_0 t_0` and `−h T_{N−2} t_{N−2}`.
+pub(crate) fn forces(
+    x: &[Vector2<f64>],
+    rest_lengths: &[f64],
+    params: &MembraneParams,
+    topology: Topology,
+) -> Vec<Vector2<f64>> {
+    debug_assert_eq!(rest_lengths.len(), topology.segments(x.len()));
+    let n = x.len();
+    let mut f = vec![Vector2::zeros(); n];
+    for (j, &l0) in rest_lengths.iter().enumerate() {
+        let d = chord(x, j);
+        let l = d.norm();
+        let tension = params.stiffness * (l / l0 - 1.0);
+        // h T_j t_j, with t_j = d / ℓ_j.
+        let pull = d * (params.thickness * tension / l);
+        f[j] += pull;
+        f[(j + 1) % n] -= pull;
+    }
+    f
+}
+
+/// Elastic energy `W = Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²` (J/m).
+pub(crate) fn energy(
+    x: &[Vector2<f64>],
+    rest_lengths: &[f64],
+    params: &MembraneParams,
+    topology: Topology,
+) -> f64 {
+    debug_assert_eq!(rest_lengths.len(), topology.segments(x.len()));
+    let k = params.line_stiffness();
+    rest_lengths
+        .iter()
+        .enumerate()
+        .map(|(j, &l0)| {
+            let strain = chord(x, j).norm() / l0 - 1.0;
+            0.5 * k * l0 * strain * strain
+        })
+        .sum()
+}
