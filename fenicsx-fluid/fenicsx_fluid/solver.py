@@ -1,0 +1,429 @@
+"""The dolfinx fluid solver behind the FEniCSx side of the ``FluidSolver`` trait
+(``rust-membrane/src/fluid.rs``): Navier–Stokes in the half channel with point forces from the
+membrane (Eqs. 12–14, 18 of the paper; DESIGN §3; docs/ARCHITECTURE.md "Discretisation details").
+
+Weak form. Multiply the momentum equation ``ρ(∂u/∂t + u·∇u) = ∇·σ + Σ_j F_j δ(x − X_j)``,
+``σ = −pI + σ_visc(u)``, by a velocity test function v vanishing where u is prescribed, and the
+continuity equation ``∇·u = 0`` by a pressure test function q; integrate by parts:
+
+    ρ(∂u/∂t + u·∇u, v) + (σ_visc(u), ∇v) − (p, ∇·v) − (q, ∇·u)
+        = Σ_j F_j·v(X_j) + ∫_Γ (σ_visc(u) − pI)n·v ds.
+
+The boundary term vanishes: v = 0 on the inlet and the wall; on the symmetry plane v_y = 0 and
+the tangential stress is zero (Eq. 14); on the outlet ``σ_visc n − p n = 0``. With the gradient
+form ``σ_visc = μ∇u`` that is ``μ∂u/∂n − pn = 0``, i.e. Eq. 13 (``n·∇u = 0``, p = 0) exactly;
+with the symmetric form ``σ_visc = 2μD(u)`` it is zero traction (DESIGN §3; ``fluid.viscous_form``).
+
+Time (``fluid.time_scheme``): BDF1 ``ρ/dt (u − uⁿ)``, or variable-step BDF2 with
+``ω = dt/dt_prev``: ``ρ/dt [c₀u − c₁uⁿ − c₂uⁿ⁻¹]``, ``c₀ = (1+2ω)/(1+ω)``, ``c₁ = 1+ω``,
+``c₂ = −ω²/(1+ω)`` (1.5, 2, −0.5 at constant dt); BDF1 on the first step.
+Inertia (``fluid.inertia``): ``none`` drops ``ρ∂u/∂t`` and convection (Stokes each step);
+``unsteady`` keeps ``ρ∂u/∂t``; ``full`` adds convection **semi-implicitly**, ``ρ((w·∇)u, v)``
+with ``w`` extrapolated from the committed steps (``w = uⁿ`` after BDF1, ``(1+ω)uⁿ − ωuⁿ⁻¹``
+with BDF2): the step stays linear, and its matrix is the same for every coupling iteration
+of a step (one factorisation per step). ``auto`` resolves to ``unsteady`` (see
+``case.Fluid.resolved_inertia``). The steady single-phase flow is solved with Newton
+(``NonlinearProblem`` + ``NewtonSolver``) when ``inertia = "full"``, as Stokes otherwise.
+
+Boundary conditions, by facet markers (topologically, DESIGN §3): inlet Eq. 12
+``u = (3/2 V̄ (1 − y²/Hs²), 0)`` interpolated at the velocity DOFs of the inlet facets;
+symmetry ``u_y = 0``; wall ``u = 0``, applied last so that it wins at the corners.
+
+Quadrature: 4×4 Gauss points per cell (``quadrature_degree = 6``), 4 per facet for the inlet
+pressure ``p_in = (1/Hs) ∫_inlet p dy``.
+
+Units: inside, lengths are mm, times s, masses mg (``UNITS``), so that ρ, μ, V̄, p and F are
+all of order 1–100 in the seed case; everything in and out of the public methods is SI.
+
+Linear algebra: PETSc KSP ``preonly`` with MUMPS; LDLᵀ (PC ``cholesky``, the matrix marked
+symmetric) when the step matrix is symmetric, LU otherwise. The matrix is assembled and
+factorised again only when it changes: dt or the BDF coefficient, or (``full``) each step.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+from dolfinx import fem
+from dolfinx.fem import petsc as fem_petsc
+
+from . import discretisations
+from .case import Case, CaseError, load_case
+from .discretisations import Terms
+from .mesh import MARKERS, MeshError, read_channel_mesh
+from .point_sources import PointSources
+
+
+class UNITS:
+    """SI value × factor = internal value (mm, s, mg)."""
+
+    length = 1e3
+    velocity = 1e3
+    density = 1e-3
+    viscosity = 1e3
+    pressure = 1e3
+    #: force per unit depth, N/m = kg/s²
+    line_force = 1e6
+
+
+class FluidSolveError(RuntimeError):
+    """A solve that failed (factorisation, Newton divergence, misuse of the step protocol)."""
+
+
+def _set_direct_solver(ksp, symmetric: bool):
+    ksp.setType("preonly")
+    pc = ksp.getPC()
+    pc.setType("cholesky" if symmetric else "lu")
+    pc.setFactorSolverType("mumps")
+
+
+class FluidSolver:
+    """The fluid of one case on the mesh in ``mesh_dir``; every method is collective (all ranks
+    call it with the same arguments) and returns its result on every rank."""
+
+    def __init__(self, case: Case, mesh_dir, comm=MPI.COMM_WORLD):
+        self.case, self.comm = case, comm
+        self.cm = read_channel_mesh(mesh_dir, comm)
+        if (self.cm.nx, self.cm.ny) != (case.nx, case.ny):
+            raise MeshError(
+                f"{self.cm.path}: mesh is {self.cm.nx}×{self.cm.ny} cells but {case.source}"
+                f" says mesh.nx = {case.nx}, mesh.ny = {case.ny}"
+            )
+        self.disc = discretisations.get(case.fluid.discretisation)
+        self.inertia = case.fluid.resolved_inertia
+        msh = self.cm.msh
+        self.W = fem.FunctionSpace(msh, self.disc.mixed_element(msh.ufl_cell()))
+        self.V, _ = self.W.sub(0).collapse()
+
+        f = case.fluid
+        self.rho = fem.Constant(msh, PETSc.ScalarType(f.density * UNITS.density))
+        self.mu = fem.Constant(msh, PETSc.ScalarType(f.viscosity * UNITS.viscosity))
+        self.hs = case.channel.hs * UNITS.length
+        self.vbar = case.flow.mean_velocity * UNITS.velocity
+
+        self.w = fem.Function(self.W, name="trial")
+        self.w_n = fem.Function(self.W, name="committed")
+        self.w_nm1 = fem.Function(self.W, name="previous")
+        self.points = PointSources(self.cm, self.W)
+        self._build_bcs()
+        self._build_step_forms()
+        self.dx = ufl.Measure(
+            "dx", domain=msh, metadata={"quadrature_degree": self.disc.quadrature_degree}
+        )
+        self._ds = ufl.Measure(
+            "ds",
+            domain=msh,
+            subdomain_data=self.cm.facets,
+            metadata={"quadrature_degree": self.disc.quadrature_degree},
+        )
+        self._inlet_p = {}
+        self._steady = None
+        self._writer = None
+        self.committed_steps, self.t, self.last_dt = 0, 0.0, None
+        self._trial_dt = None
+        self._matrix_key = None
+
+    # ---- set-up ------------------------------------------------------------------------
+
+    def _build_bcs(self):
+        W, V, cm = self.W, self.V, self.cm
+        hs, vbar = self.hs, self.vbar
+        self.u_inlet = fem.Function(V)
+        self.u_inlet.interpolate(
+            lambda x: np.stack([1.5 * vbar * (1.0 - (x[1] / hs) ** 2), np.zeros(x.shape[1])])
+        )
+        zero_v = fem.Function(V)
+        V1, _ = W.sub(0).sub(1).collapse()
+        zero_v1 = fem.Function(V1)
+        fdim = cm.msh.topology.dim - 1
+        d_in = fem.locate_dofs_topological((W.sub(0), V), fdim, cm.facets_of("inlet"))
+        d_sym = fem.locate_dofs_topological((W.sub(0).sub(1), V1), fdim, cm.facets_of("symmetry"))
+        d_wall = fem.locate_dofs_topological((W.sub(0), V), fdim, cm.facets_of("wall"))
+        # Order matters where sets meet: the last one wins (wall at the wall corners).
+        self.bcs = [
+            fem.dirichletbc(self.u_inlet, d_in, W.sub(0)),
+            fem.dirichletbc(zero_v1, d_sym, W.sub(0).sub(1)),
+            fem.dirichletbc(zero_v, d_wall, W.sub(0)),
+        ]
+
+    def viscous_stress(self, u):
+        if self.case.fluid.viscous_form == "gradient":
+            return self.mu * ufl.grad(u)
+        return 2.0 * self.mu * ufl.sym(ufl.grad(u))
+
+    def residual(self, u, p, v, q, dx, mass, history, advecting):
+        """The residual form of the module docs without the point forces."""
+        r = (
+            ufl.inner(self.viscous_stress(u), ufl.grad(v)) * dx
+            - p * ufl.div(v) * dx
+            - q * ufl.div(u) * dx
+        )
+        r += mass * ufl.inner(u, v) * dx
+        if history is not None:
+            r -= ufl.inner(history, v) * dx
+        if advecting is not None:
+            r += self.rho * ufl.inner(ufl.dot(ufl.grad(u), advecting), v) * dx
+        s = self.disc.stabilisation(
+            Terms(u, p, v, q, self.rho, self.mu, mass, history, advecting, self.viscous_stress, dx)
+        )
+        return r if s is None else r + s
+
+    def _build_step_forms(self):
+        msh = self.cm.msh
+        dx = ufl.Measure(
+            "dx", domain=msh, metadata={"quadrature_degree": self.disc.quadrature_degree}
+        )
+        c = lambda v: fem.Constant(msh, PETSc.ScalarType(v))  # noqa: E731
+        self.inv_dt, self.c0, self.c1, self.c2 = c(0.0), c(1.0), c(1.0), c(0.0)
+        self.e1, self.e2 = c(1.0), c(0.0)
+        u, p = ufl.TrialFunctions(self.W)
+        v, q = ufl.TestFunctions(self.W)
+        u_n, u_nm1 = ufl.split(self.w_n)[0], ufl.split(self.w_nm1)[0]
+        unsteady = self.inertia != "none"
+        mass = self.rho * self.c0 * self.inv_dt if unsteady else c(0.0)
+        history = self.rho * self.inv_dt * (self.c1 * u_n + self.c2 * u_nm1)
+        history = history if unsteady else ufl.as_vector([c(0.0), c(0.0)])
+        advecting = self.e1 * u_n + self.e2 * u_nm1 if self.inertia == "full" else None
+        form = self.residual(u, p, v, q, dx, mass, history, advecting)
+        self.a_step = fem.form(ufl.lhs(form))
+        self.L_step = fem.form(ufl.rhs(form))
+        self.symmetric = self.disc.symmetric(convective=self.inertia == "full")
+        self.A = fem_petsc.create_matrix(self.a_step)
+        self.b = fem_petsc.create_vector(self.L_step)
+        self.ksp = PETSc.KSP().create(self.comm)
+        self.ksp.setOptionsPrefix(f"fluid_{id(self)}_")
+        _set_direct_solver(self.ksp, self.symmetric)
+
+    # ---- the step --------------------------------------------------------------------
+
+    def _coefficients(self, dt):
+        """BDF coefficients (c₀, c₁, c₂) and extrapolation (e₁, e₂) for a step of size dt."""
+        if self.case.fluid.time_scheme == "bdf1" or self.committed_steps == 0:
+            return (1.0, 1.0, 0.0), (1.0, 0.0)
+        om = dt / self.last_dt
+        return ((1 + 2 * om) / (1 + om), 1 + om, -(om**2) / (1 + om)), (1 + om, -om)
+
+    def _prepare(self, dt):
+        (c0, c1, c2), (e1, e2) = self._coefficients(dt)
+        self.inv_dt.value, self.c0.value, self.c1.value, self.c2.value = 1.0 / dt, c0, c1, c2
+        self.e1.value, self.e2.value = e1, e2
+        if self.inertia == "none":
+            key = ("stokes",)
+        elif self.inertia == "full":
+            key = (dt, c0, self.committed_steps)
+        else:
+            key = (dt, c0)
+        if key != self._matrix_key:
+            self.A.zeroEntries()
+            fem_petsc.assemble_matrix(self.A, self.a_step, bcs=self.bcs)
+            self.A.assemble()
+            if self.symmetric:
+                self.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+                self.A.setOption(PETSc.Mat.Option.SYMMETRY_ETERNAL, True)
+            self.ksp.setOperators(self.A)
+            self.ksp.setUp()
+            self._matrix_key = key
+
+    def _assemble_rhs(self, forces_internal):
+        b = self.b
+        with b.localForm() as loc:
+            loc.set(0.0)
+        fem_petsc.assemble_vector(b, self.L_step)
+        with b.localForm() as loc:
+            self.points.spread(forces_internal, loc.array)
+        fem_petsc.apply_lifting(b, [self.a_step], bcs=[self.bcs])
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        fem_petsc.set_bc(b, self.bcs)
+
+    def _solve(self, target):
+        self.ksp.solve(self.b, target.vector)
+        reason = self.ksp.getConvergedReason()
+        if reason < 0:
+            raise FluidSolveError(f"the direct solve failed (PETSc reason {reason})")
+        target.x.scatter_forward()
+
+    @staticmethod
+    def _check_points(name, a, n=None):
+        a = np.asarray(a, dtype=float)
+        if a.ndim != 2 or a.shape[1] != 2 or (n is not None and len(a) != n):
+            raise ValueError(f"{name}: expected an (n, 2) array, got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name}: non-finite value at row {np.flatnonzero(~np.isfinite(a).all(1))[0]}")
+        return a
+
+    def solve_step(self, dt, positions, forces):
+        """Trial solve of a step of size ``dt`` (s) from the committed state with point forces
+        ``forces`` (N/m, (n,2)) at ``positions`` (m, (n,2)). Returns the velocities at the
+        positions (m/s, (n,2)) and the inlet pressure (Pa)."""
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt = {dt!r}: expected a finite value > 0")
+        x = self._check_points("positions", positions)
+        f = self._check_points("forces", forces, len(x))
+        self._prepare(float(dt))
+        self.points.set_points(x * UNITS.length)
+        self._assemble_rhs(f * UNITS.line_force)
+        self._solve(self.w)
+        self._trial_dt = float(dt)
+        u = self.points.sample(self.w.x.array) / UNITS.velocity
+        return u, self.inlet_pressure(self.w)
+
+    def commit(self):
+        """Accept the last trial as ``uⁿ⁺¹``."""
+        if self._trial_dt is None:
+            raise FluidSolveError("commit() without a trial solve_step()")
+        self.w_nm1.x.array[:] = self.w_n.x.array
+        self.w_n.x.array[:] = self.w.x.array
+        self.last_dt = self._trial_dt
+        self.t += self._trial_dt
+        self.committed_steps += 1
+        self._trial_dt = None
+
+    def rewind(self):
+        """Drop the last trial (the committed state is unchanged)."""
+        self._trial_dt = None
+
+    def inlet_pressure(self, w) -> float:
+        """``p_in = (1/Hs) ∫_inlet p dy`` of the mixed function w, in Pa (summed over ranks)."""
+        if id(w) not in self._inlet_p:
+            self._inlet_p[id(w)] = fem.form(ufl.split(w)[1] * self._ds(MARKERS["inlet"]))
+        local = fem.assemble_scalar(self._inlet_p[id(w)])
+        height = self.cm.column_height[0]
+        return self.comm.allreduce(local, op=MPI.SUM) / height / UNITS.pressure
+
+    # ---- initial and steady states --------------------------------------------------
+
+    def initialise(self):
+        """t = 0: rest (the paper) or the steady single-phase flow, as ``flow.initial`` says."""
+        if self.case.flow.initial == "steady":
+            self.w_n.x.array[:] = self.steady_state().x.array
+        else:
+            self.w_n.x.array[:] = 0.0
+        self.w_nm1.x.array[:] = self.w_n.x.array
+        self.w.x.array[:] = self.w_n.x.array
+        self.committed_steps, self.t, self.last_dt, self._trial_dt = 0, 0.0, None, None
+
+    def steady_state(self):
+        """The steady single-phase flow (no capsule): Stokes, or Navier–Stokes by Newton when
+        ``inertia = "full"``. Computed once."""
+        if self._steady is not None:
+            return self._steady
+        W, dx = self.W, self.dx
+        ws = fem.Function(W, name="steady")
+        u, p = ufl.TrialFunctions(W)
+        v, q = ufl.TestFunctions(W)
+        zero = fem.Constant(self.cm.msh, PETSc.ScalarType(0.0))
+        stokes = self.residual(u, p, v, q, dx, zero, None, None)
+        rhs = ufl.inner(ufl.as_vector([zero, zero]), v) * dx
+        sym = self.disc.symmetric(convective=False)
+        problem = fem_petsc.LinearProblem(
+            ufl.lhs(stokes), rhs, bcs=self.bcs, u=ws,
+            petsc_options={"ksp_type": "preonly", "pc_type": "cholesky" if sym else "lu",
+                           "pc_factor_mat_solver_type": "mumps"},
+        )
+        if sym:
+            problem.A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        problem.solve()
+        if self.inertia == "full":
+            from dolfinx.nls.petsc import NewtonSolver
+
+            us, ps = ufl.split(ws)
+            F = self.residual(us, ps, v, q, dx, zero, None, us)
+            nl = fem_petsc.NonlinearProblem(F, ws, bcs=self.bcs)
+            newton = NewtonSolver(self.comm, nl)
+            newton.convergence_criterion = "incremental"
+            newton.rtol, newton.atol, newton.max_it = 1e-12, 1e-14, 25
+            _set_direct_solver(newton.krylov_solver, False)
+            try:
+                newton.solve(ws)
+            except RuntimeError as e:
+                raise FluidSolveError(f"steady Navier–Stokes (Newton) failed: {e}") from None
+        ws.x.scatter_forward()
+        self._steady = ws
+        return ws
+
+    def single_phase_pressure(self) -> float:
+        """The steady single-phase inlet pressure at the case's Re (Pa)."""
+        return self.inlet_pressure(self.steady_state())
+
+    # ---- output and checkpoints -----------------------------------------------------
+
+    def write_fields(self, out_dir, step: int, t: float):
+        """Committed u (m/s) and p (Pa) at time t into ``out_dir/fields/fields.xdmf``."""
+        from .output import FieldWriter
+
+        if self._writer is None or self._writer.out_dir != Path(out_dir):
+            self._writer = FieldWriter(self, Path(out_dir))
+        self._writer.write(self.w_n, step, t)
+
+    def state(self) -> dict:
+        """The committed state as numpy arrays (owned DOFs of this rank; restorable with
+        :meth:`set_state` on the same mesh, discretisation and number of ranks)."""
+        n = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
+        return {
+            "w_n": self.w_n.x.array[:n].copy(),
+            "w_nm1": self.w_nm1.x.array[:n].copy(),
+            "committed_steps": np.array(self.committed_steps),
+            "t": np.array(self.t),
+            "last_dt": np.array(np.nan if self.last_dt is None else self.last_dt),
+        }
+
+    def set_state(self, state: dict):
+        n = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
+        for key, fn in (("w_n", self.w_n), ("w_nm1", self.w_nm1)):
+            a = np.asarray(state[key])
+            if a.shape != (n,):
+                raise ValueError(f"state[{key!r}]: expected {n} values, got shape {a.shape}")
+            fn.x.array[:n] = a
+            fn.x.scatter_forward()
+        self.committed_steps = int(state["committed_steps"])
+        self.t = float(state["t"])
+        dt = float(state["last_dt"])
+        self.last_dt = None if np.isnan(dt) else dt
+        self._trial_dt, self._matrix_key = None, None
+
+    def name(self) -> str:
+        return f"fenicsx {self.disc.name}"
+
+
+def main(argv=None):
+    """``python -m fenicsx_fluid.solver CASE MESH_DIR [--step]``: print (JSON) the steady
+    single-phase inlet pressure of the case and, with ``--step``, the inlet pressure and the
+    sampled velocities of one step from it with the pre-stressed capsule of the case's
+    ``[capsule]`` table as the load (a check of parallel runs: every rank count must print the
+    same numbers). Exit code 2 on a bad case or mesh."""
+    argv = sys.argv[1:] if argv is None else argv
+    step = "--step" in argv
+    args = [a for a in argv if a != "--step"]
+    if len(args) != 2:
+        print("usage: python -m fenicsx_fluid.solver CASE MESH_DIR [--step]", file=sys.stderr)
+        return 2
+    try:
+        case = load_case(args[0])
+        if step and case.capsule is None:
+            raise CaseError(f"{args[0]}: --step needs a [capsule] table")
+        solver = FluidSolver(case, args[1])
+    except (CaseError, MeshError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    out = {"ranks": MPI.COMM_WORLD.size, "single_phase_pressure_pa": solver.single_phase_pressure()}
+    if step:
+        from .point_sources import pre_stressed_half_ring
+
+        c = case.capsule
+        x, f = pre_stressed_half_ring(c.centre_x, c.radius, c.pre_stress * c.thickness, c.points)
+        solver.initialise()
+        u, p_in = solver.solve_step(case.dt, x, f)
+        out.update(step_inlet_pressure_pa=p_in, velocities=u.tolist())
+    if MPI.COMM_WORLD.rank == 0:
+        print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,97 @@
+"""Shared fixtures: the package on ``sys.path``, case files written from a few keys, and meshes
+written by the Rust binary (``capsule mesh CASE -o DIR``), so the tests check the files the
+coupled runs really use.
+
+The binary is ``target/debug/capsule`` of the workspace, built once with
+``cargo build -p capsule-membrane`` if missing; ``CAPSULE_BIN`` overrides its path.
+"""
+
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+PACKAGE = pathlib.Path(__file__).resolve().parents[1]
+REPO = PACKAGE.parent
+sys.path.insert(0, str(PACKAGE))
+
+# The paper's channel (Hs = 0.5 mm, H0 = 0.215 mm, L = 4.5 mm) and water-like fluid at Re = 1.
+BASE = {
+    "channel": {"hs": 0.5e-3, "h0": 0.215e-3, "length": 4.5e-3},
+    "mesh": {"nx": 243, "ny": 27},
+    "fluid": {"density": 1000.0, "viscosity": 1.0e-3, "discretisation": "q2-p1disc"},
+    "flow": {"reynolds": 1.0},
+    "time": {"dt": 1.0e-3, "end": 0.01},
+}
+
+
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return f'"{v}"'
+    return repr(v)
+
+
+def write_case(path: pathlib.Path, tables: dict) -> pathlib.Path:
+    """Write a case file from ``{table: {key: value}}`` (top-level scalars under ``""``)."""
+    lines = [f"{k} = {_toml_value(v)}" for k, v in tables.get("", {}).items()]
+    for table, keys in tables.items():
+        if table == "":
+            continue
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {_toml_value(v)}" for k, v in keys.items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def merged(**overrides) -> dict:
+    """BASE with ``table={key: value}`` overrides merged in (``None`` removes a key)."""
+    out = {k: dict(v) for k, v in BASE.items()}
+    for table, keys in overrides.items():
+        t = out.setdefault(table, {})
+        for k, v in keys.items():
+            if v is None:
+                t.pop(k, None)
+            else:
+                t[k] = v
+    return out
+
+
+@pytest.fixture(scope="session")
+def capsule_bin():
+    override = os.environ.get("CAPSULE_BIN")
+    if override:
+        return override
+    binary = REPO / "target" / "debug" / "capsule"
+    if not binary.exists():
+        subprocess.run(
+            ["cargo", "build", "-q", "-p", "capsule-membrane"], cwd=REPO, check=True
+        )
+    return str(binary)
+
+
+@pytest.fixture(scope="session")
+def make_mesh(capsule_bin, tmp_path_factory):
+    """``make_mesh(**overrides) -> (case_path, mesh_dir)``: a case file from BASE and the
+    overrides, and its mesh written by ``capsule mesh``; cached per distinct case."""
+    cache = {}
+
+    def make(**overrides):
+        tables = merged(**overrides)
+        key = repr(sorted((t, sorted(k.items())) for t, k in tables.items()))
+        if key not in cache:
+            d = tmp_path_factory.mktemp("case")
+            case = write_case(d / "case.toml", tables)
+            out = d / "mesh"
+            r = subprocess.run(
+                [capsule_bin, "mesh", str(case), "-o", str(out)], capture_output=True, text=True
+            )
+            if r.returncode != 0 or not (out / "mesh.msh").exists():
+                pytest.fail(f"`capsule mesh {case} -o {out}` failed: {r.stderr}{r.stdout}")
+            cache[key] = (case, out)
+        return cache[key]
+
+    return make
