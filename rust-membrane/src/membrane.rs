@@ -70,7 +70,7 @@ pub use geometry::{
 pub use ring::FullRing;
 
 use elastic::Topology;
-use nalgebra::Vector2;
+use nalgebra::{DMatrix, Vector2};
 use std::f64::consts::PI;
 
 /// Errors of the membrane model (bad parameters, mismatched sizes, a failed area correction).
@@ -282,6 +282,20 @@ impl Membrane {
         f
     }
 
+    /// Jacobian `∂F/∂X` of [`Membrane::nodal_forces`], `2N × 2N`, row/column `2k + c` for
+    /// component `c` (0: x, 1: y) of node `k`, N/m². The end nodes' `y` are constrained to 0
+    /// (Eq. 15) and their `y`-forces vanish: those two rows and columns are zero. Symmetric
+    /// (`F = −∇W`), negative semi-definite when no segment is compressed (every `T_j ≥ 0`).
+    pub fn force_jacobian(&self, x: &[Vector2<f64>]) -> DMatrix<f64> {
+        self.check(x);
+        let mut jac = elastic::force_jacobian(x, &self.rest_lengths, &self.params, Topology::Open);
+        for constrained in [1, 2 * self.points() - 1] {
+            jac.row_mut(constrained).fill(0.0);
+            jac.column_mut(constrained).fill(0.0);
+        }
+        jac
+    }
+
     /// Discrete elastic energy of the half membrane
     /// `W = Σ_j ½ (E/(1−ν²)) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`, J/m (half the full capsule's).
     pub fn elastic_energy(&self, x: &[Vector2<f64>]) -> f64 {
@@ -298,6 +312,20 @@ impl Membrane {
         x[0].y = 0.0;
         x[last].y = 0.0;
         x
+    }
+
+    /// Advection, Eq. 11, trapezoidal rule: `X^n + dt·(U^n + U^{n+1})/2`, end nodes kept on
+    /// `y = 0`.
+    pub fn advect_trapezoidal(
+        &self,
+        x_n: &[Vector2<f64>],
+        u_n: &[Vector2<f64>],
+        u_np1: &[Vector2<f64>],
+        dt: f64,
+    ) -> Vec<Vector2<f64>> {
+        self.check(u_np1);
+        let mean: Vec<Vector2<f64>> = u_n.iter().zip(u_np1).map(|(a, b)| (a + b) * 0.5).collect();
+        self.advect(x_n, &mean, dt)
     }
 
     fn check(&self, x: &[Vector2<f64>]) {

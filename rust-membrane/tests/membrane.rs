@@ -5,7 +5,7 @@ mod membrane_common;
 
 use capsule_membrane::membrane::{FullRing, Membrane, MembraneError, MembraneParams};
 use membrane_common::{max_norm, paper_capsule, paper_params, perturbed_half, Rng};
-use nalgebra::{Rotation2, Vector2};
+use nalgebra::{DMatrix, DVector, Rotation2, Vector2};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -334,4 +334,99 @@ proptest! {
             prop_assert!((fh[k] - expected).norm() <= 1e-13 * scale);
         }
     }
+}
+
+// ------------------------------------------------------------ force Jacobian ∂F/∂X
+
+/// Central differences of the forces, column `2k + c`.
+fn force_differences(
+    forces: impl Fn(&[Vector2<f64>]) -> Vec<Vector2<f64>>,
+    x: &[Vector2<f64>],
+    eps: f64,
+) -> DMatrix<f64> {
+    let n = x.len();
+    let mut jac = DMatrix::zeros(2 * n, 2 * n);
+    let mut y = x.to_vec();
+    for k in 0..n {
+        for c in 0..2 {
+            let x0 = y[k][c];
+            y[k][c] = x0 + eps;
+            let fp = forces(&y);
+            y[k][c] = x0 - eps;
+            let fm = forces(&y);
+            y[k][c] = x0;
+            for i in 0..n {
+                for d in 0..2 {
+                    jac[(2 * i + d, 2 * k + c)] = (fp[i][d] - fm[i][d]) / (2.0 * eps);
+                }
+            }
+        }
+    }
+    jac
+}
+
+#[test]
+fn half_membrane_force_jacobian_matches_differences_and_is_symmetric() {
+    let (m, x) = perturbed_half(16, 0.25, 31);
+    let jac = m.force_jacobian(&x);
+    let mut fd = force_differences(|y| m.nodal_forces(y), &x, 1e-4 * m.rest_lengths[0]);
+    let n = m.points();
+    // The end nodes' y are not degrees of freedom (Eq. 15).
+    fd.column_mut(1).fill(0.0);
+    fd.column_mut(2 * n - 1).fill(0.0);
+    let scale = jac.amax();
+    assert!(
+        (&jac - &fd).amax() <= 1e-6 * scale,
+        "{:e}",
+        (&jac - &fd).amax() / scale
+    );
+    assert!((&jac - jac.transpose()).amax() <= 1e-12 * scale);
+    assert_eq!(jac.row(1).amax(), 0.0);
+    assert_eq!(jac.row(2 * n - 1).amax(), 0.0);
+}
+
+#[test]
+fn ring_force_jacobian_matches_differences_and_has_the_rigid_modes() {
+    let (ring, x) = random_ring(14, 17);
+    let jac = ring.force_jacobian(&x);
+    let fd = force_differences(|y| ring.nodal_forces(y), &x, 1e-4 * ring.rest_lengths[0]);
+    let scale = jac.amax();
+    assert!((&jac - &fd).amax() <= 1e-6 * scale);
+    let n = x.len();
+    let f = ring.nodal_forces(&x);
+    let flat =
+        |v: &[Vector2<f64>]| DVector::from_iterator(2 * n, v.iter().flat_map(|p| [p.x, p.y]));
+    // A translation does not change the forces; an infinitesimal rotation rotates them.
+    let shift = flat(&vec![Vector2::new(0.3, -0.8); n]);
+    assert!((&jac * shift).amax() <= 1e-12 * scale);
+    let spin = flat(
+        &x.iter()
+            .map(|p| Vector2::new(-p.y, p.x))
+            .collect::<Vec<_>>(),
+    );
+    let f_spun = flat(
+        &f.iter()
+            .map(|p| Vector2::new(-p.y, p.x))
+            .collect::<Vec<_>>(),
+    );
+    let r = x.iter().map(|p| p.norm()).fold(0.0, f64::max);
+    assert!((&jac * spin - &f_spun).amax() <= 1e-10 * scale * r);
+}
+
+#[test]
+fn stretched_circle_force_jacobian_is_negative_semidefinite() {
+    let (ring, x) =
+        FullRing::pre_stressed_circle(Vector2::zeros(), 3.5e-4, 0.1, 40, paper_params()).unwrap();
+    let jac = ring.force_jacobian(&x);
+    let eig = jac.symmetric_eigenvalues();
+    let scale = eig.amax();
+    assert!(eig.iter().all(|&l| l <= 1e-10 * scale), "{eig:?}");
+    // The stiffest mode: alternating stretch of neighbouring segments, |λ| ≈ 4 K/ℓ0.
+    let k = ring.params.line_stiffness();
+    let l0 = ring.rest_lengths[0];
+    assert!(
+        (scale - 4.0 * k / l0).abs() <= 0.05 * 4.0 * k / l0,
+        "{scale:e} vs {:e}",
+        4.0 * k / l0
+    );
 }

@@ -10,7 +10,7 @@
 //! sum and zero torque to rounding.
 
 use super::MembraneParams;
-use nalgebra::Vector2;
+use nalgebra::{DMatrix, Matrix2, Vector2};
 
 /// Connectivity of the nodes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,4 +97,36 @@ pub(crate) fn energy(
             0.5 * k * l0 * strain * strain
         })
         .sum()
+}
+
+/// Jacobian `∂F/∂X` of [`forces`] (no end-node treatment), `2N × 2N`, row/column `2k + c`
+/// for component `c` of node `k`. Segment `j`'s pull `p = h T(ℓ) d/ℓ` (`d = X_{j+1} − X_j`)
+/// has `∂p/∂d = h [E/(1−ν²)/ℓ0 · t tᵀ + (T/ℓ)(I − t tᵀ)]`: the axial stiffness along the
+/// segment and the geometric (tension) stiffness across it.
+pub(crate) fn force_jacobian(
+    x: &[Vector2<f64>],
+    rest_lengths: &[f64],
+    params: &MembraneParams,
+    topology: Topology,
+) -> DMatrix<f64> {
+    debug_assert_eq!(rest_lengths.len(), topology.segments(x.len()));
+    let n = x.len();
+    let mut jac = DMatrix::zeros(2 * n, 2 * n);
+    for (j, &l0) in rest_lengths.iter().enumerate() {
+        let d = chord(x, j);
+        let l = d.norm();
+        let t = d / l;
+        let tension = params.stiffness * (l / l0 - 1.0);
+        let ttt = t * t.transpose();
+        let k: Matrix2<f64> = (ttt * (params.stiffness / l0)
+            + (Matrix2::identity() - ttt) * (tension / l))
+            * params.thickness;
+        let (a, b) = (j, (j + 1) % n);
+        // F_a += p, F_b −= p; ∂p/∂X_b = k, ∂p/∂X_a = −k.
+        for (row, col, sign) in [(a, a, -1.0), (a, b, 1.0), (b, a, 1.0), (b, b, -1.0)] {
+            let mut block = jac.fixed_view_mut::<2, 2>(2 * row, 2 * col);
+            block += k * sign;
+        }
+    }
+    jac
 }

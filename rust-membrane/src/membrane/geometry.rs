@@ -132,7 +132,7 @@ pub fn try_correct_area(
             return Ok(shifted(delta));
         }
         let slope = a1 + 2.0 * a2 * delta;
-        if !(slope.abs() > 0.0) {
+        if slope == 0.0 || !slope.is_finite() {
             return Err(fail(format!(
                 "the area does not change along the normals at shift {delta:e} m"
             )));

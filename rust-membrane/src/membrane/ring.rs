@@ -6,7 +6,7 @@
 
 use super::elastic::{self, Topology};
 use super::{positive, Membrane, MembraneError, MembraneParams};
-use nalgebra::Vector2;
+use nalgebra::{DMatrix, Vector2};
 use std::f64::consts::PI;
 
 /// A closed membrane of `N` nodes and `N` segments; segment `j` joins node `j` to node
@@ -117,6 +117,12 @@ impl FullRing {
     pub fn nodal_forces(&self, x: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
         self.check(x);
         elastic::forces(x, &self.rest_lengths, &self.params, Topology::Closed)
+    }
+
+    /// Jacobian `∂F/∂X` of [`FullRing::nodal_forces`], `2N × 2N` (row/column `2k + c`), N/m² (force per depth per displacement).
+    pub fn force_jacobian(&self, x: &[Vector2<f64>]) -> DMatrix<f64> {
+        self.check(x);
+        elastic::force_jacobian(x, &self.rest_lengths, &self.params, Topology::Closed)
     }
 
     /// `W = Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²` over the whole ring, J/m.
