@@ -1,0 +1,194 @@
+//! Sparse direct solvers (faer 0.24) for the constrained saddle-point systems.
+//!
+//! - Symmetric indefinite systems (Stokes, unsteady Stokes, explicit convection): sparse
+//!   `LDLᵀ` with AMD ordering and signed dynamic regularisation (+1 expected on velocity and
+//!   constrained rows, −1 on pressure rows; pivots that are tiny or of the wrong sign become
+//!   `±δ`, δ = 1e-14, DESIGN §5). The symbolic factorisation depends only on the pattern and
+//!   is shared between the operators of different time steps.
+//! - Unsymmetric systems (Newton/Oseen convection): sparse LU, symbolic part reused.
+//!
+//! Every solve checks its relative residual `‖Ax − b‖/‖b‖`; above the tolerance it tries up
+//! to three steps of iterative refinement, then returns an error instead of a bad answer.
+
+use crate::sparse::CscMatrix;
+use crate::FluidError;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::linalg::solvers::SolveCore;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::{Conj, MatMut, Par, Side};
+use std::sync::Arc;
+
+/// Regularisation of the signed `LDLᵀ` (DESIGN §5).
+pub const LDLT_DELTA: f64 = 1e-14;
+
+/// Default bound on the relative residual of a solve.
+pub const RESIDUAL_TOLERANCE: f64 = 1e-9;
+
+/// The symbolic part of a factorisation, shareable between operators with one pattern.
+#[derive(Clone, Debug)]
+pub enum Symbolic {
+    Ldlt(Arc<SymbolicCholesky<usize>>),
+    Lu(SymbolicLu<usize>),
+}
+
+impl Symbolic {
+    /// Symbolic `LDLᵀ` (AMD ordering) of a symmetric pattern.
+    pub fn ldlt(matrix: &CscMatrix) -> Result<Self, FluidError> {
+        let sym = factorize_symbolic_cholesky(
+            matrix.as_faer().symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| FluidError::Factorisation(format!("symbolic LDLᵀ: {e:?}")))?;
+        Ok(Symbolic::Ldlt(Arc::new(sym)))
+    }
+
+    /// Symbolic LU (COLAMD inside faer) of an unsymmetric matrix.
+    pub fn lu(matrix: &CscMatrix) -> Result<Self, FluidError> {
+        let sym = SymbolicLu::try_new(matrix.as_faer().symbolic())
+            .map_err(|e| FluidError::Factorisation(format!("symbolic LU: {e:?}")))?;
+        Ok(Symbolic::Lu(sym))
+    }
+}
+
+enum Numeric {
+    Ldlt {
+        symbolic: Arc<SymbolicCholesky<usize>>,
+        values: Vec<f64>,
+    },
+    Lu(Lu<usize, f64>),
+}
+
+/// A factorised matrix that solves `A x = b`.
+pub struct Factorised {
+    pub matrix: CscMatrix,
+    numeric: Numeric,
+    pub residual_tolerance: f64,
+    /// Pivots the dynamic regularisation changed (LDLᵀ only).
+    pub regularised_pivots: usize,
+}
+
+impl std::fmt::Debug for Factorised {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Factorised")
+            .field("n", &self.matrix.n)
+            .field("nnz", &self.matrix.nnz())
+            .finish()
+    }
+}
+
+impl Factorised {
+    /// Numeric factorisation with a symbolic part from [`Symbolic`]. `signs` (for `LDLᵀ`):
+    /// the expected sign of each pivot, +1 velocity / −1 pressure.
+    pub fn new(matrix: CscMatrix, symbolic: &Symbolic, signs: &[i8]) -> Result<Self, FluidError> {
+        let par = Par::Seq;
+        let (numeric, regularised_pivots) = match symbolic {
+            Symbolic::Ldlt(sym) => {
+                let mut values = vec![0.0; sym.len_val()];
+                let mut mem = MemBuffer::new(
+                    sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
+                );
+                let reg = LdltRegularization {
+                    dynamic_regularization_signs: Some(signs),
+                    dynamic_regularization_delta: LDLT_DELTA,
+                    dynamic_regularization_epsilon: LDLT_DELTA,
+                };
+                sym.factorize_numeric_ldlt(
+                    &mut values,
+                    matrix.as_faer(),
+                    Side::Lower,
+                    reg,
+                    par,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                )
+                .map_err(|e| FluidError::Factorisation(format!("numeric LDLᵀ: {e:?}")))?;
+                (
+                    Numeric::Ldlt {
+                        symbolic: sym.clone(),
+                        values,
+                    },
+                    0,
+                )
+            }
+            Symbolic::Lu(sym) => {
+                let lu = Lu::try_new_with_symbolic(sym.clone(), matrix.as_faer())
+                    .map_err(|e| FluidError::Factorisation(format!("numeric LU: {e:?}")))?;
+                (Numeric::Lu(lu), 0)
+            }
+        };
+        Ok(Factorised {
+            matrix,
+            numeric,
+            residual_tolerance: RESIDUAL_TOLERANCE,
+            regularised_pivots,
+        })
+    }
+
+    fn back_solve(&self, x: &mut [f64]) {
+        let n = self.matrix.n;
+        let rhs = MatMut::from_column_major_slice_mut(x, n, 1);
+        match &self.numeric {
+            Numeric::Ldlt { symbolic, values } => {
+                let par = Par::Seq;
+                let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, par));
+                LdltRef::new(symbolic, values).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs,
+                    par,
+                    MemStack::new(&mut mem),
+                );
+            }
+            Numeric::Lu(lu) => lu.solve_in_place_with_conj(Conj::No, rhs),
+        }
+    }
+
+    /// Relative residual `‖A x − b‖₂/‖b‖₂` (absolute when `b = 0`).
+    pub fn relative_residual(&self, x: &[f64], b: &[f64]) -> f64 {
+        let mut r = vec![0.0; b.len()];
+        self.matrix.matvec(x, &mut r);
+        let rn: f64 = r
+            .iter()
+            .zip(b)
+            .map(|(ri, bi)| (ri - bi).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let bn: f64 = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if bn > 0.0 {
+            rn / bn
+        } else {
+            rn
+        }
+    }
+
+    /// Solve `A x = b`, with the residual check and refinement of the module docs.
+    pub fn solve(&self, b: &[f64]) -> Result<Vec<f64>, FluidError> {
+        let mut x = b.to_vec();
+        self.back_solve(&mut x);
+        let mut res = self.relative_residual(&x, b);
+        let mut steps = 0;
+        while !(res <= self.residual_tolerance) && steps < 3 && res.is_finite() {
+            let mut r = vec![0.0; b.len()];
+            self.matrix.matvec(&x, &mut r);
+            r.iter_mut().zip(b).for_each(|(ri, bi)| *ri = bi - *ri);
+            self.back_solve(&mut r);
+            x.iter_mut().zip(&r).for_each(|(xi, di)| *xi += di);
+            res = self.relative_residual(&x, b);
+            steps += 1;
+        }
+        if res <= self.residual_tolerance {
+            Ok(x)
+        } else {
+            Err(FluidError::Residual {
+                residual: res,
+                tolerance: self.residual_tolerance,
+            })
+        }
+    }
+}

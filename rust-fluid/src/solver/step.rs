@@ -1,0 +1,171 @@
+//! Time stepping: trial steps from the committed state, commit / rewind, checkpoints.
+//!
+//! BDF2 with a variable step (`ω = Δt/Δt_prev`, after a dt halving):
+//! `(ρ/Δt)[(1+2ω)/(1+ω) uⁿ⁺¹ − (1+ω) uⁿ + ω²/(1+ω) uⁿ⁻¹]`, which is
+//! `ρ/(2Δt)(3uⁿ⁺¹ − 4uⁿ + uⁿ⁻¹)` at constant step; BDF1 `ρ/Δt (uⁿ⁺¹ − uⁿ)` on the first
+//! step. Explicit convection uses `u* = (1+ω)uⁿ − ω uⁿ⁻¹` (BDF2) or `uⁿ` (BDF1).
+
+use super::{ChannelFlow, State};
+use crate::FluidError;
+use capsule_case::case::{Inertia, TimeScheme};
+use serde::{Deserialize, Serialize};
+
+/// What a trial step returns (SI).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepOutput {
+    /// `u^{n+1}(X_j)` (m/s).
+    pub velocities: Vec<[f64; 2]>,
+    /// `p_in − p_out` (Pa).
+    pub inlet_pressure: f64,
+}
+
+/// A restartable copy of the committed state (plain vectors).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub unknowns: usize,
+    pub state: State,
+}
+
+impl ChannelFlow {
+    /// Fluid at rest (the paper's initial state), committed. The inlet profile is imposed
+    /// from the first step on (start-up transient, DESIGN §3).
+    pub fn set_initial_rest(&mut self) {
+        let n = self.dofs().len();
+        self.committed = State {
+            u: vec![0.0; n],
+            u_prev: None,
+            last_dt: 0.0,
+            steps: 0,
+            time: 0.0,
+        };
+        self.trial = None;
+    }
+
+    /// The steady single-phase flow as the committed initial state.
+    pub fn set_initial_steady(&mut self) -> Result<(), FluidError> {
+        if self.steady_solution().is_none() {
+            self.steady_single_phase()?;
+        }
+        let u = self.steady_solution().expect("computed above").clone();
+        self.committed = State {
+            u,
+            u_prev: None,
+            last_dt: 0.0,
+            steps: 0,
+            time: 0.0,
+        };
+        self.trial = None;
+        Ok(())
+    }
+
+    /// Trial solve of one step of size `dt` (s) from the committed state with point forces
+    /// `forces[j]` (N/m) at `points[j]` (m). A new call discards the previous trial.
+    pub fn trial_step(
+        &mut self,
+        dt: f64,
+        points: &[[f64; 2]],
+        forces: &[[f64; 2]],
+    ) -> Result<StepOutput, FluidError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(FluidError::InvalidSetting {
+                key: "time.dt",
+                value: format!("{dt}"),
+                expected: "a positive finite step",
+            });
+        }
+        let (mut b, set) = self.point_load(points, forces)?;
+        let inertia = self.settings.inertia;
+        let u = if inertia == Inertia::None {
+            let k = self.symmetric_operator(0.0)?;
+            self.solve_cached(k, b)?
+        } else {
+            let m = self.mass_factor() / dt;
+            let un = &self.committed.u;
+            let nvel = 2 * self.dofs().velocity_nodes;
+            let bdf2 = self.settings.time_scheme == TimeScheme::Bdf2
+                && self.committed.u_prev.is_some()
+                && self.committed.last_dt > 0.0;
+            // History h (velocity part) and extrapolation u*.
+            let (a0, history, extrap): (f64, Vec<f64>, Vec<f64>) = if bdf2 {
+                let up = self.committed.u_prev.as_ref().expect("checked");
+                let w = dt / self.committed.last_dt;
+                let h = (0..nvel)
+                    .map(|k| (1.0 + w) * un[k] - w * w / (1.0 + w) * up[k])
+                    .collect();
+                let e = (0..un.len())
+                    .map(|k| (1.0 + w) * un[k] - w * up[k])
+                    .collect();
+                ((1.0 + 2.0 * w) / (1.0 + w), h, e)
+            } else {
+                (1.0, un[..nvel].to_vec(), un.clone())
+            };
+            let nv = self.dofs().velocity_nodes;
+            let mut mh = vec![0.0; nv];
+            for d in 0..2 {
+                self.mass_matrix()
+                    .matvec(&history[d * nv..(d + 1) * nv], &mut mh);
+                for (k, v) in mh.iter().enumerate() {
+                    b[d * nv + k] += m * v;
+                }
+            }
+            if inertia == Inertia::Full {
+                let c = self.convection_factor();
+                let conv = self.assembler.convection_vector(&extrap);
+                b.iter_mut().zip(&conv).for_each(|(bi, ci)| *bi -= c * ci);
+            }
+            let k = self.symmetric_operator(a0 * m)?;
+            self.solve_cached(k, b)?
+        };
+        let out = StepOutput {
+            velocities: set.sample(self.dofs(), &u),
+            inlet_pressure: self.inlet_pressure_of(&u),
+        };
+        self.trial = Some(u);
+        self.trial_dt = dt;
+        Ok(out)
+    }
+
+    /// Accept the last trial as `uⁿ⁺¹`.
+    pub fn commit(&mut self) -> Result<(), FluidError> {
+        let u = self.trial.take().ok_or(FluidError::NoTrial("commit"))?;
+        let old = std::mem::replace(&mut self.committed.u, u);
+        self.committed.u_prev = Some(old);
+        self.committed.last_dt = self.trial_dt;
+        self.committed.steps += 1;
+        self.committed.time += self.trial_dt;
+        Ok(())
+    }
+
+    /// Drop the last trial (the committed state is unchanged).
+    pub fn rewind(&mut self) {
+        self.trial = None;
+    }
+
+    /// The committed inlet pressure (Pa).
+    pub fn inlet_pressure(&self) -> f64 {
+        self.inlet_pressure_of(&self.committed.u)
+    }
+
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            unknowns: self.dofs().len(),
+            state: self.committed.clone(),
+        }
+    }
+
+    pub fn restore(&mut self, c: &Checkpoint) -> Result<(), FluidError> {
+        let n = self.dofs().len();
+        let ok = c.unknowns == n
+            && c.state.u.len() == n
+            && c.state.u_prev.as_ref().is_none_or(|p| p.len() == n);
+        if !ok {
+            return Err(FluidError::Checkpoint(format!(
+                "it holds {} unknowns, this mesh and discretisation have {n}",
+                c.state.u.len()
+            )));
+        }
+        self.committed = c.state.clone();
+        self.trial = None;
+        Ok(())
+    }
+}
