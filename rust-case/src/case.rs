@@ -12,11 +12,23 @@
 //! - line stiffness `K = E·h/(1−ν²)`.
 
 use crate::channel::Channel;
-use serde::Serialize;
-use std::path::PathBuf;
+use crate::mesh::QuadMesh;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+mod clearance;
+mod display;
+mod error;
+pub mod file;
+mod validate;
+
+pub use clearance::distance_to_wall;
+pub use display::{approx, show, significant};
+pub use error::{CaseError, CaseErrorKind};
+pub use validate::PAPER_CHANNEL;
 
 /// Fluid discretisation (velocity–pressure pair) on the quad mesh.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Discretisation {
     /// Q2 velocity, linear discontinuous pressure defined on the reference cell (basix "DPC").
@@ -31,7 +43,7 @@ pub enum Discretisation {
 
 /// How the viscous term is written (DESIGN §3): the gradient form `μ∇u:∇v` gives the
 /// paper's outlet condition Eq. 13; the symmetric form `2μD(u):D(v)` gives zero traction.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ViscousForm {
     Gradient,
@@ -39,7 +51,7 @@ pub enum ViscousForm {
 }
 
 /// Which inertia terms are kept.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Inertia {
     /// Stokes flow each step (no `ρ∂u/∂t`, no convection).
@@ -48,12 +60,12 @@ pub enum Inertia {
     Unsteady,
     /// Full Navier–Stokes.
     Full,
-    /// Chosen from Re and the time scales (see `Case::resolved_inertia`).
+    /// Chosen from Re and the time scales (see [`Case::resolved_inertia`]).
     Auto,
 }
 
 /// Time discretisation of `∂u/∂t`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TimeScheme {
     Bdf1,
@@ -61,7 +73,7 @@ pub enum TimeScheme {
 }
 
 /// Initial state of the fluid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum InitialFlow {
     /// The paper's: fluid at rest, inlet profile imposed from t = 0 (start-up transient).
@@ -71,7 +83,7 @@ pub enum InitialFlow {
 }
 
 /// Strong-coupling scheme for the membrane positions inside a step (DESIGN §4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CouplingScheme {
     /// One pass per step (explicit coupling).
@@ -195,4 +207,138 @@ pub struct Case {
     pub time: Time,
     pub coupling: Coupling,
     pub output: Output,
+}
+
+/// `inertia = "auto"` keeps convection above this Reynolds number.
+pub const AUTO_FULL_REYNOLDS: f64 = 1.0;
+/// `inertia = "auto"` keeps `ρ∂u/∂t` when the viscous time is at least this fraction of the
+/// run ...
+pub const AUTO_UNSTEADY_RUN_FRACTION: f64 = 0.01;
+/// ... or at least this fraction of the membrane relaxation time `μa/G_s`.
+pub const AUTO_UNSTEADY_MEMBRANE_FRACTION: f64 = 0.1;
+
+impl Case {
+    /// Read and validate a case file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Case, CaseError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError::read(path, e))?;
+        Case::from_str(&text, path)
+    }
+
+    /// Parse and validate the text of a case file; `path` names it in messages and gives the
+    /// default name (its stem).
+    pub fn from_str(text: &str, path: impl AsRef<Path>) -> Result<Case, CaseError> {
+        let path = path.as_ref();
+        let raw: file::CaseFile =
+            toml::from_str(text).map_err(|e| CaseError::from_toml(path, text, &e))?;
+        validate::validate(raw, path, text)
+    }
+
+    /// The structured quad mesh of the case (docs/ARCHITECTURE.md, "The mesh").
+    pub fn quad_mesh(&self) -> QuadMesh {
+        QuadMesh::channel(&self.channel, &self.mesh)
+    }
+
+    /// Viscous diffusion time across the half channel, `ρHs²/μ` (s); 0.25 s in the seed.
+    pub fn viscous_time(&self) -> f64 {
+        self.fluid.density * self.channel.hs * self.channel.hs / self.fluid.viscosity
+    }
+
+    /// Transit time of the mean flow through the channel, `L/V̄` (s); 4.5 s in the seed.
+    pub fn transit_time(&self) -> f64 {
+        self.channel.length / self.flow.mean_velocity
+    }
+
+    /// Membrane relaxation time `μa/G_s` (s), if there is a capsule; ≈ 0.02 s in the seed.
+    pub fn membrane_time(&self) -> Option<f64> {
+        self.capsule
+            .as_ref()
+            .map(|c| self.fluid.viscosity * c.radius / c.shear_modulus)
+    }
+
+    /// The inertia the fluid solvers use, and why.
+    ///
+    /// Anything but `"auto"` is used as written. For `inertia = "auto"`:
+    /// 1. **`Full`** (Navier–Stokes) if `Re > 1` ([`AUTO_FULL_REYNOLDS`]): `Re = ρV̄·2Hs/μ`
+    ///    is the ratio of convective to viscous momentum transport, so above 1 convection is
+    ///    no longer a small correction. Below it, it is: at Re = 1 in the seed channel it
+    ///    changed the single-phase inlet pressure by 2e-5 relative (DESIGN §3).
+    /// 2. else **`Unsteady`** (Stokes with `ρ∂u/∂t`) if the viscous diffusion time
+    ///    `t_ν = ρHs²/μ` is at least 1 % of the run length `time.end`
+    ///    ([`AUTO_UNSTEADY_RUN_FRACTION`]) — the start-up from rest and any change of the
+    ///    flow then take a visible part of the run — or, with a capsule, at least 10 % of the
+    ///    membrane relaxation time `μa/G_s` ([`AUTO_UNSTEADY_MEMBRANE_FRACTION`]) — the fluid
+    ///    then does not follow the membrane instantly. Seed: `t_ν` = 0.25 s against a 2 s run
+    ///    and a 0.02 s membrane time: unsteady.
+    /// 3. else **`None`**: the flow is quasi-steady on every time scale of the run (Stokes
+    ///    each step).
+    pub fn resolved_inertia(&self) -> (Inertia, String) {
+        if self.fluid.inertia != Inertia::Auto {
+            return (self.fluid.inertia, "as set in the case file".to_string());
+        }
+        let re = self.flow.reynolds;
+        if re > AUTO_FULL_REYNOLDS {
+            return (
+                Inertia::Full,
+                format!(
+                    "auto: Re = {re} > {AUTO_FULL_REYNOLDS}, convection is not a small \
+                     correction: full Navier–Stokes"
+                ),
+            );
+        }
+        let tv = self.viscous_time();
+        let run = self.time.end;
+        let membrane = self.membrane_time();
+        let by_run = tv >= AUTO_UNSTEADY_RUN_FRACTION * run;
+        let by_membrane = membrane.is_some_and(|tm| tv >= AUTO_UNSTEADY_MEMBRANE_FRACTION * tm);
+        let membrane_text = membrane
+            .map(|tm| format!(" and the membrane time μa/G_s = {tm:.3e} s"))
+            .unwrap_or_default();
+        let times =
+            format!("viscous time ρHs²/μ = {tv:.3e} s against the run ({run} s){membrane_text}");
+        if by_run || by_membrane {
+            (
+                Inertia::Unsteady,
+                format!(
+                    "auto: Re = {re} ≤ {AUTO_FULL_REYNOLDS} (convection negligible); {times}: \
+                     the flow is not quasi-steady (t_ν ≥ {}·end or ≥ {}·μa/G_s), unsteady Stokes",
+                    AUTO_UNSTEADY_RUN_FRACTION, AUTO_UNSTEADY_MEMBRANE_FRACTION
+                ),
+            )
+        } else {
+            (
+                Inertia::None,
+                format!(
+                    "auto: Re = {re} ≤ {AUTO_FULL_REYNOLDS} (convection negligible); {times}: \
+                     quasi-steady, Stokes each step"
+                ),
+            )
+        }
+    }
+
+    /// The explicit-membrane stability estimate `dt ≲ (8/π)·μ·Δx/K` (DESIGN §3) for the
+    /// smallest and the largest cell size of [`QuadMesh::cell_size_range`], in s:
+    /// about 3–7e-4 s on the paper mesh. The strongly coupled scheme does not need it; it is
+    /// the step an explicit coupling could take. `(∞, ∞)` for a single-phase case.
+    pub fn explicit_stability_dt(&self) -> (f64, f64) {
+        let Some(capsule) = &self.capsule else {
+            return (f64::INFINITY, f64::INFINITY);
+        };
+        let (dx_min, dx_max) = self.quad_mesh().cell_size_range();
+        let scale = 8.0 / std::f64::consts::PI * self.fluid.viscosity / capsule.line_stiffness;
+        (scale * dx_min, scale * dx_max)
+    }
+}
+
+impl Capsule {
+    /// Pre-stress line tension `T0·h` (N/m).
+    pub fn pre_tension(&self) -> f64 {
+        self.pre_stress * self.thickness
+    }
+
+    /// Laplace pressure jump of the pre-stressed circle at rest, `T0·h/a` (Pa); 0.018985 Pa
+    /// for Fig. 3.
+    pub fn laplace_pressure(&self) -> f64 {
+        self.pre_tension() / self.radius
+    }
 }

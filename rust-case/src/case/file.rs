@@ -1,0 +1,127 @@
+//! What the user typed: the case file (TOML) mirrored field by field, before any check.
+//!
+//! Every table denies unknown keys, so a typo is an error and never a silently ignored
+//! setting. A key with a default is an `Option` here; the defaults and every check live in
+//! `case::validate`, which turns a [`CaseFile`] into a validated [`crate::case::Case`].
+//! Counts are read as signed integers so that a negative count gets the project's own
+//! message (naming the key and the value) rather than a serde type error. The reference of
+//! every key, its unit and its default is `docs/CASE_FORMAT.md`.
+
+use crate::case::{CouplingScheme, Discretisation, Inertia, InitialFlow, TimeScheme, ViscousForm};
+use serde::Deserialize;
+use std::path::PathBuf;
+
+/// The whole file.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseFile {
+    pub name: Option<String>,
+    pub channel: Option<ChannelFile>,
+    pub mesh: MeshFile,
+    pub fluid: FluidFile,
+    pub flow: FlowFile,
+    pub capsule: Option<CapsuleFile>,
+    pub time: TimeFile,
+    #[serde(default)]
+    pub coupling: CouplingFile,
+    #[serde(default)]
+    pub output: OutputFile,
+}
+
+/// `[channel]`: Eq. 1. Absent: the paper's channel. Present: all three keys are required.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelFile {
+    /// m, `Hs`.
+    pub hs: f64,
+    /// m, `H0`.
+    pub h0: f64,
+    /// m, `L`.
+    pub length: f64,
+}
+
+/// `[mesh]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshFile {
+    pub nx: i64,
+    pub ny: i64,
+}
+
+/// `[fluid]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidFile {
+    /// kg/m³.
+    pub density: f64,
+    /// Pa·s.
+    pub viscosity: f64,
+    pub discretisation: Option<Discretisation>,
+    pub viscous_form: Option<ViscousForm>,
+    pub inertia: Option<Inertia>,
+    pub time_scheme: Option<TimeScheme>,
+}
+
+/// `[flow]`: exactly one of `reynolds` and `mean_velocity`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowFile {
+    pub reynolds: Option<f64>,
+    /// m/s.
+    pub mean_velocity: Option<f64>,
+    pub initial: Option<InitialFlow>,
+}
+
+/// `[capsule]`: exactly one of `radius_ratio` and `radius`, exactly one of
+/// `capillary_number` and `youngs_modulus`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CapsuleFile {
+    pub radius_ratio: Option<f64>,
+    /// m.
+    pub radius: Option<f64>,
+    pub capillary_number: Option<f64>,
+    /// Pa.
+    pub youngs_modulus: Option<f64>,
+    pub poisson_ratio: Option<f64>,
+    /// m.
+    pub thickness: Option<f64>,
+    pub pre_inflation: Option<f64>,
+    pub points: Option<i64>,
+    /// m.
+    pub centre_x: Option<f64>,
+    pub area_correction: Option<bool>,
+}
+
+/// `[time]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeFile {
+    /// s.
+    pub dt: f64,
+    /// s.
+    pub end: f64,
+}
+
+/// `[coupling]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingFile {
+    pub scheme: Option<CouplingScheme>,
+    pub tolerance: Option<f64>,
+    pub max_iterations: Option<i64>,
+    pub relaxation: Option<f64>,
+    pub reuse: Option<i64>,
+    pub filter: Option<f64>,
+    pub max_retries: Option<i64>,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputFile {
+    pub dir: Option<PathBuf>,
+    pub fields_every: Option<i64>,
+    pub snapshots_every: Option<i64>,
+    pub checkpoint_every: Option<i64>,
+}

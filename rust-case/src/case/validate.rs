@@ -1,0 +1,415 @@
+//! From what the user typed ([`CaseFile`]) to the validated [`Case`]: defaults, the
+//! exactly-one-of rules, every range check of `docs/CASE_FORMAT.md` and the derived
+//! quantities of the module doc of `case`. The first failing check is reported.
+
+use super::clearance::distance_to_wall;
+use super::display::{approx, show};
+use super::error::{CaseError, CaseErrorKind};
+use super::file::{CapsuleFile, CaseFile, CouplingFile, FlowFile, FluidFile, OutputFile};
+use super::{
+    Capsule, Case, Coupling, CouplingScheme, Discretisation, Flow, Fluid, Inertia, InitialFlow,
+    MeshSpec, Output, Time, TimeScheme, ViscousForm,
+};
+use crate::channel::Channel;
+use std::path::{Path, PathBuf};
+
+/// The paper's channel (§3): Hs = 0.5 mm, H0 = 0.215 mm, L = 4.5 mm.
+pub const PAPER_CHANNEL: Channel = Channel {
+    hs: 0.5e-3,
+    h0: 0.215e-3,
+    length: 4.5e-3,
+};
+
+struct Checker<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+type Checked<T> = Result<T, CaseError>;
+
+impl Checker<'_> {
+    fn invalid(&self, key: &str, value: String, expected: impl Into<String>) -> CaseError {
+        CaseError::at_key(
+            self.path,
+            self.text,
+            CaseErrorKind::Invalid {
+                key: key.to_string(),
+                value,
+                expected: expected.into(),
+            },
+        )
+    }
+
+    /// A finite `v > 0`; `what` says what the value is (with its unit).
+    fn positive(&self, key: &str, v: f64, what: &str) -> Checked<f64> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.invalid(key, show(v), format!("{what} > 0")))
+        }
+    }
+
+    /// A finite `v ≥ 0`.
+    fn non_negative(&self, key: &str, v: f64, what: &str) -> Checked<f64> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.invalid(key, show(v), format!("{what} ≥ 0")))
+        }
+    }
+
+    /// An integer `n ≥ min`.
+    fn count(&self, key: &str, n: i64, min: i64, what: &str) -> Checked<usize> {
+        if n >= min {
+            Ok(n as usize)
+        } else {
+            Err(self.invalid(key, n.to_string(), format!("{what}: an integer ≥ {min}")))
+        }
+    }
+
+    /// Exactly one of two alternatives.
+    fn exactly_one<T>(
+        &self,
+        first: (&str, Option<T>),
+        second: (&str, Option<T>),
+    ) -> Checked<Alternative<T>> {
+        match (first.1, second.1) {
+            (Some(a), None) => Ok(Alternative::First(a)),
+            (None, Some(b)) => Ok(Alternative::Second(b)),
+            (a, _) => Err(CaseError::at_key(
+                self.path,
+                self.text,
+                CaseErrorKind::ExactlyOne {
+                    first: first.0.to_string(),
+                    second: second.0.to_string(),
+                    both: a.is_some(),
+                },
+            )),
+        }
+    }
+}
+
+enum Alternative<T> {
+    First(T),
+    Second(T),
+}
+
+/// Validate `raw`, read from `path` whose text is `text` (for the line numbers of errors).
+pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> {
+    let c = Checker { path, text };
+    let name = match raw.name {
+        Some(n) => n,
+        None => path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+    };
+    if name.trim().is_empty() || name.contains(['/', '\\']) {
+        return Err(c.invalid(
+            "name",
+            format!("{name:?}"),
+            "a non-empty case name without path separators (it names the run directory)",
+        ));
+    }
+
+    let channel = match raw.channel {
+        None => PAPER_CHANNEL,
+        Some(ch) => {
+            let hs = c.positive("channel.hs", ch.hs, "a half height Hs in m")?;
+            let length = c.positive("channel.length", ch.length, "a channel length L in m")?;
+            let beta = ch.h0 / hs;
+            if !(beta.is_finite() && beta > 0.0 && beta <= 1.0) {
+                return Err(c.invalid(
+                    "channel.h0",
+                    show(ch.h0),
+                    format!(
+                        "a throat half height H0 in m with β = H0/Hs in (0, 1] \
+                         (here β = {}; Hs = {} m)",
+                        approx(beta),
+                        show(hs)
+                    ),
+                ));
+            }
+            Channel {
+                hs,
+                h0: ch.h0,
+                length,
+            }
+        }
+    };
+
+    let mesh = MeshSpec {
+        nx: c.count("mesh.nx", raw.mesh.nx, 1, "cells along x")?,
+        ny: c.count("mesh.ny", raw.mesh.ny, 1, "cells across the half channel")?,
+    };
+    let fluid = fluid(&c, &raw.fluid)?;
+    let flow = flow(&c, &raw.flow, &channel, &fluid)?;
+    let capsule = match &raw.capsule {
+        None => None,
+        Some(cap) => Some(capsule(&c, cap, &channel, &fluid, &flow)?),
+    };
+
+    let dt = c.positive("time.dt", raw.time.dt, "a time step in s")?;
+    let end = c.positive("time.end", raw.time.end, "an end time in s")?;
+    if end < dt {
+        return Err(c.invalid(
+            "time.end",
+            show(end),
+            format!(
+                "an end time of at least one time step (time.dt = {} s)",
+                show(dt)
+            ),
+        ));
+    }
+
+    let coupling = coupling(&c, &raw.coupling)?;
+    let output = output(&c, &raw.output, &name)?;
+    Ok(Case {
+        name,
+        source: path.to_path_buf(),
+        channel,
+        mesh,
+        fluid,
+        flow,
+        capsule,
+        time: Time { dt, end },
+        coupling,
+        output,
+    })
+}
+
+fn fluid(c: &Checker, f: &FluidFile) -> Checked<Fluid> {
+    Ok(Fluid {
+        density: c.positive("fluid.density", f.density, "a density ρ in kg/m³")?,
+        viscosity: c.positive("fluid.viscosity", f.viscosity, "a viscosity μ in Pa·s")?,
+        discretisation: f.discretisation.unwrap_or(Discretisation::Q2P1disc),
+        viscous_form: f.viscous_form.unwrap_or(ViscousForm::Gradient),
+        inertia: f.inertia.unwrap_or(Inertia::Unsteady),
+        time_scheme: f.time_scheme.unwrap_or(TimeScheme::Bdf1),
+    })
+}
+
+/// `Re = ρ V̄ 2Hs/μ` from whichever of the two is given.
+fn flow(c: &Checker, f: &FlowFile, channel: &Channel, fluid: &Fluid) -> Checked<Flow> {
+    let scale = fluid.density * 2.0 * channel.hs / fluid.viscosity;
+    let (reynolds, mean_velocity) = match c.exactly_one(
+        ("flow.reynolds", f.reynolds),
+        ("flow.mean_velocity", f.mean_velocity),
+    )? {
+        Alternative::First(re) => {
+            let re = c.positive("flow.reynolds", re, "a Reynolds number Re = ρV̄·2Hs/μ")?;
+            (re, re / scale)
+        }
+        Alternative::Second(v) => {
+            let v = c.positive("flow.mean_velocity", v, "a mean inlet velocity V̄ in m/s")?;
+            (v * scale, v)
+        }
+    };
+    Ok(Flow {
+        reynolds,
+        mean_velocity,
+        initial: f.initial.unwrap_or(InitialFlow::Rest),
+    })
+}
+
+fn capsule(
+    c: &Checker,
+    f: &CapsuleFile,
+    channel: &Channel,
+    fluid: &Fluid,
+    flow: &Flow,
+) -> Checked<Capsule> {
+    let nu = f.poisson_ratio.unwrap_or(0.499);
+    if !(nu > -1.0 && nu < 0.5) {
+        return Err(c.invalid(
+            "capsule.poisson_ratio",
+            show(nu),
+            "a Poisson ratio ν in (−1, 0.5) (0.5, incompressible, makes K = Eh/(1−ν²) \
+             and T0 = αE/(1−ν²) finite only in the open interval)",
+        ));
+    }
+    let h = c.positive(
+        "capsule.thickness",
+        f.thickness.unwrap_or(1.0e-5),
+        "a membrane thickness h in m",
+    )?;
+    let alpha = c.non_negative(
+        "capsule.pre_inflation",
+        f.pre_inflation.unwrap_or(0.1),
+        "a pre-inflation α = a/a0 − 1",
+    )?;
+    let points = c.count(
+        "capsule.points",
+        f.points.unwrap_or(238),
+        8,
+        "Lagrangian points on the half membrane",
+    )?;
+
+    let (radius_ratio, radius) = match c.exactly_one(
+        ("capsule.radius_ratio", f.radius_ratio),
+        ("capsule.radius", f.radius),
+    )? {
+        Alternative::First(r) => {
+            let r = c.positive("capsule.radius_ratio", r, "a radius ratio ā = a/H0")?;
+            (r, r * channel.h0)
+        }
+        Alternative::Second(a) => {
+            let a = c.positive("capsule.radius", a, "a capsule radius a in m")?;
+            (a / channel.h0, a)
+        }
+    };
+
+    // G_s = E h/(2(1+ν)) and Ca_s = μV̄/G_s.
+    let mu_v = fluid.viscosity * flow.mean_velocity;
+    let (capillary_number, shear_modulus, youngs_modulus) = match c.exactly_one(
+        ("capsule.capillary_number", f.capillary_number),
+        ("capsule.youngs_modulus", f.youngs_modulus),
+    )? {
+        Alternative::First(ca) => {
+            let ca = c.positive(
+                "capsule.capillary_number",
+                ca,
+                "a surface capillary number Ca_s = μV̄/G_s",
+            )?;
+            let gs = mu_v / ca;
+            (ca, gs, 2.0 * (1.0 + nu) * gs / h)
+        }
+        Alternative::Second(e) => {
+            let e = c.positive("capsule.youngs_modulus", e, "a Young's modulus E in Pa")?;
+            let gs = e * h / (2.0 * (1.0 + nu));
+            (mu_v / gs, gs, e)
+        }
+    };
+
+    let centre_x = f.centre_x.unwrap_or(channel.length / 6.0);
+    let centre_note = if f.centre_x.is_some() {
+        ""
+    } else {
+        " (the default, L/6)"
+    };
+    let key = "capsule.centre_x";
+    if !centre_x.is_finite() || centre_x - radius <= 0.0 {
+        return Err(c.invalid(
+            key,
+            format!("{}{centre_note}", show(centre_x)),
+            format!(
+                "a capsule clear of the inlet at t = 0: centre_x − a > 0 with a = {} m",
+                approx(radius)
+            ),
+        ));
+    }
+    if centre_x + radius >= channel.length {
+        return Err(c.invalid(
+            key,
+            format!("{}{centre_note}", show(centre_x)),
+            format!(
+                "a capsule clear of the outlet at t = 0: centre_x + a < L = {} m with a = {} m",
+                show(channel.length),
+                approx(radius)
+            ),
+        ));
+    }
+    let (distance, at_x) = distance_to_wall(channel, centre_x);
+    if distance <= radius {
+        return Err(c.invalid(
+            key,
+            format!("{}{centre_note}", show(centre_x)),
+            format!(
+                "a capsule clear of the wall at t = 0: the distance from its centre to the \
+                 wall y = H(x) is {} m (nearest at x = {} m), not more than its radius \
+                 a = {} m",
+                approx(distance),
+                approx(at_x),
+                approx(radius)
+            ),
+        ));
+    }
+
+    let stiffness = youngs_modulus / (1.0 - nu * nu);
+    Ok(Capsule {
+        radius_ratio,
+        radius,
+        unstressed_radius: radius / (1.0 + alpha),
+        capillary_number,
+        shear_modulus,
+        youngs_modulus,
+        poisson_ratio: nu,
+        thickness: h,
+        pre_inflation: alpha,
+        pre_stress: alpha * stiffness,
+        line_stiffness: stiffness * h,
+        points,
+        centre_x,
+        area_correction: f.area_correction.unwrap_or(false),
+    })
+}
+
+fn coupling(c: &Checker, f: &CouplingFile) -> Checked<Coupling> {
+    let relaxation = f.relaxation.unwrap_or(0.5);
+    if !(relaxation > 0.0 && relaxation <= 1.0) {
+        return Err(c.invalid(
+            "coupling.relaxation",
+            show(relaxation),
+            "a relaxation factor in (0, 1]",
+        ));
+    }
+    Ok(Coupling {
+        scheme: f.scheme.unwrap_or(CouplingScheme::IqnIls),
+        tolerance: c.positive(
+            "coupling.tolerance",
+            f.tolerance.unwrap_or(1.0e-3),
+            "a tolerance relative to the step's displacement",
+        )?,
+        max_iterations: c.count(
+            "coupling.max_iterations",
+            f.max_iterations.unwrap_or(50),
+            1,
+            "coupling iterations per step",
+        )?,
+        relaxation,
+        reuse: c.count(
+            "coupling.reuse",
+            f.reuse.unwrap_or(8),
+            0,
+            "past steps reused by IQN-ILS",
+        )?,
+        filter: c.non_negative(
+            "coupling.filter",
+            f.filter.unwrap_or(1.0e-10),
+            "a QR filter threshold",
+        )?,
+        max_retries: c.count(
+            "coupling.max_retries",
+            f.max_retries.unwrap_or(4),
+            0,
+            "dt halvings of a step that does not converge",
+        )?,
+    })
+}
+
+fn output(c: &Checker, f: &OutputFile, name: &str) -> Checked<Output> {
+    Ok(Output {
+        dir: f
+            .dir
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("results").join(name)),
+        fields_every: c.count(
+            "output.fields_every",
+            f.fields_every.unwrap_or(100),
+            0,
+            "steps between fluid field outputs (0: never)",
+        )?,
+        snapshots_every: c.count(
+            "output.snapshots_every",
+            f.snapshots_every.unwrap_or(10),
+            0,
+            "steps between membrane snapshots (0: never)",
+        )?,
+        checkpoint_every: c.count(
+            "output.checkpoint_every",
+            f.checkpoint_every.unwrap_or(0),
+            0,
+            "steps between checkpoints (0: never)",
+        )?,
+    })
+}
