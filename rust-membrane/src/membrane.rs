@@ -132,6 +132,9 @@ impl MembraneParams {
 }
 
 /// The simulated half membrane (upper half, both ends on the symmetry plane).
+///
+/// The methods take the node positions (and velocities) as slices of length
+/// [`Membrane::points`]; another length is a programming error and panics with both counts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Membrane {
     /// Unstressed length ℓ0 of each segment j (joins node j to j+1), m.
