@@ -337,7 +337,10 @@ class FluidSolver:
             nl = fem_petsc.NonlinearProblem(F, ws, bcs=self.bcs)
             newton = NewtonSolver(self.comm, nl)
             newton.convergence_criterion = "incremental"
-            newton.rtol, newton.atol, newton.max_it = 1e-12, 1e-14, 25
+            # converged when the Newton update is below 1e-12 of the Stokes solution (or has
+            # dropped by 1e-12 from the first update)
+            newton.rtol, newton.max_it = 1e-12, 25
+            newton.atol = 1e-12 * ws.vector.norm()
             _set_direct_solver(newton.krylov_solver, False)
             try:
                 newton.solve(ws)

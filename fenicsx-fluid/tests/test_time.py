@@ -1,0 +1,101 @@
+"""Time stepping: the measured orders of BDF1 and (variable-step) BDF2 on a smooth forced
+problem, the start-up transient from rest, and the trial/commit/rewind/checkpoint semantics of
+the FluidSolver trait (rust-membrane/src/fluid.rs)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fenicsx_fluid.case import load_case
+from fenicsx_fluid.solver import FluidSolver, FluidSolveError
+
+COARSE = {"mesh": {"nx": 27, "ny": 6}}
+T_END = 0.04
+POINTS = np.array([[1.0e-3, 0.1e-3], [1.5e-3, 0.2e-3], [3.0e-3, 0.15e-3]])
+
+
+def solver(make_mesh, scheme="bdf1", inertia="unsteady", vbar=0.0, initial="rest", disc="q2-p1disc"):
+    case_path, mesh_dir = make_mesh(**COARSE)
+    case = load_case(case_path)
+    fluid = dataclasses.replace(case.fluid, time_scheme=scheme, inertia=inertia, discretisation=disc)
+    flow = dataclasses.replace(case.flow, mean_velocity=vbar, initial=initial)
+    s = FluidSolver(dataclasses.replace(case, fluid=fluid, flow=flow), mesh_dir)
+    s.initialise()
+    return s
+
+
+def forces(t):
+    """Smooth in time, zero at t = 0: F(t) = F0 sin(πt/T) (N/m) at three fixed points."""
+    return np.array([[1e-6, 2e-7], [-5e-7, 1e-6], [3e-7, -4e-7]]) * np.sin(np.pi * t / T_END)
+
+
+def run(s, steps):
+    t = 0.0
+    for dt in steps:
+        t += dt
+        u, p = s.solve_step(dt, POINTS, forces(t))
+        s.commit()
+    assert abs(t - T_END) < 1e-14
+    return u
+
+
+@pytest.mark.parametrize("scheme, order, ratio", [("bdf1", 1, 1.0), ("bdf2", 2, 1.0), ("bdf2", 2, 2.0)])
+def test_measured_order_of_the_time_scheme(make_mesh, scheme, order, ratio):
+    """Errors at T against a BDF2 run with 8× smaller steps than the finest; ``ratio`` ≠ 1 alternates steps of
+    2h/(1+r) and 2hr/(1+r) (variable-step BDF2 coefficients)."""
+    ref = run(solver(make_mesh, "bdf2"), [T_END / 640] * 640)
+    errors = []
+    for n in (20, 40, 80):
+        h = T_END / n
+        steps = [2 * h / (1 + ratio), 2 * h * ratio / (1 + ratio)] * (n // 2)
+        errors.append(np.abs(run(solver(make_mesh, scheme), steps) - ref).max())
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print(scheme, ratio, errors, rates)
+    assert np.all(np.abs(rates - order) < 0.25), rates
+
+
+def test_start_up_spike_scales_like_one_over_dt(make_mesh):
+    """From rest with the parabolic inlet imposed at t = 0, the first step's inlet pressure is
+    the impulse ρ·(flow rate jump)/dt plus the steady part: halving dt nearly doubles it
+    (DESIGN §3: 7.7 Pa at dt = 1e-3 on the paper mesh, 31× the steady value)."""
+    p = []
+    for dt in (1e-3, 5e-4):
+        s = solver(make_mesh, vbar=1e-3)
+        p.append(s.solve_step(dt, np.zeros((0, 2)), np.zeros((0, 2)))[1])
+    steady = s.single_phase_pressure()
+    assert p[0] > 10 * steady
+    assert abs((p[1] - steady) / (p[0] - steady) - 2) < 0.1, p
+
+
+def test_trial_commit_rewind_and_checkpoint(make_mesh):
+    s = solver(make_mesh, "bdf2", vbar=1e-3)
+    f = forces(0.01)
+    u1, p1 = s.solve_step(1e-3, POINTS, f)
+    u1b, p1b = s.solve_step(1e-3, POINTS, 3 * f)  # another trial from the same state
+    u1c, p1c = s.solve_step(1e-3, POINTS, f)
+    assert np.array_equal(u1, u1c) and p1 == p1c and not np.array_equal(u1, u1b)
+    s.rewind()
+    with pytest.raises(FluidSolveError):
+        s.commit()
+    s.solve_step(1e-3, POINTS, f)
+    s.commit()
+    saved = s.state()
+    u2, p2 = s.solve_step(1e-3, POINTS, f)
+    s.commit()
+    s.solve_step(2e-3, POINTS, f)
+    s.commit()
+    s.set_state(saved)
+    u2b, p2b = s.solve_step(1e-3, POINTS, f)
+    assert np.allclose(u2, u2b, rtol=1e-12, atol=0) and abs(p2b / p2 - 1) < 1e-12
+    with pytest.raises(ValueError, match="positions"):
+        s.solve_step(1e-3, POINTS[:, :1], f)
+    with pytest.raises(ValueError, match="dt"):
+        s.solve_step(0.0, POINTS, f)
+
+
+def test_steady_initial_state_stays_steady(make_mesh):
+    """Starting from the steady single-phase flow, a step without forces changes nothing."""
+    s = solver(make_mesh, vbar=1e-3, initial="steady")
+    _, p = s.solve_step(1e-3, POINTS, np.zeros_like(POINTS))
+    assert abs(p / s.single_phase_pressure() - 1) < 1e-10
