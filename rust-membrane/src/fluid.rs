@@ -6,6 +6,8 @@
 //! channel, i.e. the point forces `F_j` of Eq. 18 as DESIGN §3 reduces it), velocities in m/s,
 //! pressures in Pa.
 
+pub mod fake;
+
 use nalgebra::Vector2;
 use std::path::Path;
 

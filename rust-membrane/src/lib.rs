@@ -3,3 +3,5 @@
 
 pub mod fluid;
 pub mod membrane;
+pub mod coupling;
+pub mod run;

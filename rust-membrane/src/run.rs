@@ -1,0 +1,400 @@
+//! `capsule run`: the time loop of a case, its output files and its summary.
+//!
+//! A single-phase case (no `[capsule]`) is one steady solve: the summary holds
+//! `single_phase_pressure_pa`. A capsule case:
+//!
+//! 1. the steady single-phase inlet pressure `ΔP_single` (for the blocking factor);
+//! 2. from rest, the start-up probe (`run::startup`) that fixes the time after which the
+//!    peak is searched;
+//! 3. `fluid.initialise()`, the pre-inflated capsule of the case (`Membrane::from_capsule`),
+//!    and the time loop to `time.end`: each step is one [`Coupler::advance`] (strong
+//!    coupling, DESIGN §4), then the optional area correction, then the outputs.
+//!
+//! **Step sizes.** Steps aim at the grid `tₙ = n·dt` (and `time.end`). A step that the
+//! coupler had to halve ends off the grid; the next step then aims at the next grid point
+//! (another dt/2), and the run continues with the case's dt. Rejected attempts are counted in
+//! `rejected_steps` and listed in `coupling_log.csv`.
+//!
+//! Output (docs/ARCHITECTURE.md, "Run directory"): `timeseries.csv` (row 0 is the initial
+//! state: pressure 0 from rest — the paper's zero initial pressure — or `ΔP_single` for a
+//! steady start), `membrane/` snapshots every `output.snapshots_every` steps and at the
+//! initial and final states, `fields/` via `FluidSolver::write_fields` every
+//! `output.fields_every` steps and at the end, `coupling_log.csv`, `summary.json`.
+
+pub mod output;
+pub mod startup;
+pub mod summary;
+
+use crate::coupling::{Coupler, CouplingError};
+use crate::fluid::{FluidError, FluidSolver};
+use crate::membrane::{
+    enclosed_area, front_x, max_tension, perimeter, rear_x, try_correct_area, Membrane,
+    MembraneError,
+};
+use capsule_case::case::{Case, InitialFlow};
+use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+pub use summary::Summary;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{context}: {source}")]
+    Fluid {
+        context: String,
+        #[source]
+        source: FluidError,
+    },
+    #[error(transparent)]
+    Coupling(#[from] CouplingError),
+    #[error("step {step} (t = {t:e} s): {source}")]
+    Membrane {
+        step: usize,
+        t: f64,
+        #[source]
+        source: MembraneError,
+    },
+    #[error(
+        "{}: holds a finished run (summary.json says complete: true); pass --force to \
+         overwrite it, or --out to choose another directory",
+        dir.display()
+    )]
+    FinishedRunExists { dir: PathBuf },
+    #[error(
+        "{}: has a summary.json that is not a capsule run summary ({reason}); pass --force \
+         to overwrite it, or --out to choose another directory",
+        dir.display()
+    )]
+    ForeignRunDirectory { dir: PathBuf, reason: String },
+}
+
+/// What [`prepare_run_dir`] found in the directory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PreviousRun {
+    None,
+    /// An unfinished run (`complete: false`), replaced.
+    Incomplete,
+    /// A finished or unreadable one, replaced because `force` was given.
+    Forced,
+}
+
+/// Make `dir` ready for a new run. A directory holding a finished run (or a `summary.json`
+/// this program did not write) is refused unless `force`; the outputs of a previous run
+/// (`timeseries.csv`, `coupling_log.csv`, `summary.json`, `membrane/membrane_*`, the files
+/// directly in `fields/`) are removed so that no stale file survives beside the new ones.
+pub fn prepare_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError> {
+    let summary = dir.join("summary.json");
+    let previous = match std::fs::read_to_string(&summary) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => PreviousRun::None,
+        Err(e) => return Err(io_error(&summary)(e)),
+        Ok(text) => {
+            let complete = serde_json::from_str::<serde_json::Value>(&text)
+                .map_err(|e| e.to_string())
+                .and_then(|v| {
+                    v["complete"]
+                        .as_bool()
+                        .ok_or("no `complete` key".to_string())
+                });
+            match (complete, force) {
+                (_, true) => PreviousRun::Forced,
+                (Ok(false), false) => PreviousRun::Incomplete,
+                (Ok(true), false) => {
+                    return Err(RunError::FinishedRunExists {
+                        dir: dir.to_path_buf(),
+                    })
+                }
+                (Err(reason), false) => {
+                    return Err(RunError::ForeignRunDirectory {
+                        dir: dir.to_path_buf(),
+                        reason,
+                    })
+                }
+            }
+        }
+    };
+    for name in ["timeseries.csv", "coupling_log.csv", "summary.json"] {
+        remove_if_present(&dir.join(name))?;
+    }
+    for (sub, prefix) in [("membrane", Some("membrane_")), ("fields", None)] {
+        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if path.is_file() && prefix.map_or(true, |p| name.starts_with(p)) {
+                remove_if_present(&path)?;
+            }
+        }
+    }
+    Ok(previous)
+}
+
+fn remove_if_present(path: &Path) -> Result<(), RunError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(path)(e)),
+        _ => Ok(()),
+    }
+}
+
+/// Run `case` with `fluid`, writing into `out_dir` (created if needed; see
+/// [`prepare_run_dir`] for what to do with an old one first). `progress` prints a status line
+/// on stderr. On an error the summary is written with `complete: false` and the message.
+pub fn run_case(
+    case: &Case,
+    fluid: &mut dyn FluidSolver,
+    out_dir: &Path,
+    progress: bool,
+) -> Result<Summary, RunError> {
+    let clock = Instant::now();
+    for d in [
+        out_dir.to_path_buf(),
+        out_dir.join("membrane"),
+        out_dir.join("fields"),
+    ] {
+        std::fs::create_dir_all(&d).map_err(io_error(&d))?;
+    }
+    let mut summary = Summary::new(case, fluid.name());
+    summary.write(out_dir)?;
+    let result = time_loop(case, fluid, out_dir, progress, &mut summary, clock);
+    if progress {
+        eprintln!();
+    }
+    summary.wall_time_s = clock.elapsed().as_secs_f64();
+    match result {
+        Ok(()) => {
+            summary.complete = true;
+            summary.write(out_dir)?;
+            Ok(summary)
+        }
+        Err(e) => {
+            summary.error = Some(e.to_string());
+            // The run's own error matters more than a failure to record it.
+            let _ = summary.write(out_dir);
+            Err(e)
+        }
+    }
+}
+
+fn fluid_error(context: &str) -> impl FnOnce(FluidError) -> RunError + '_ {
+    move |source| RunError::Fluid {
+        context: context.to_string(),
+        source,
+    }
+}
+
+fn time_loop(
+    case: &Case,
+    fluid: &mut dyn FluidSolver,
+    out_dir: &Path,
+    progress: bool,
+    summary: &mut Summary,
+    clock: Instant,
+) -> Result<(), RunError> {
+    let single = fluid
+        .single_phase_pressure()
+        .map_err(fluid_error("steady single-phase solve"))?;
+    summary.single_phase_pressure_pa = Some(single);
+    summary.write(out_dir)?;
+    let Some(capsule) = &case.capsule else {
+        summary.startup_rule = "single-phase case: one steady solve".into();
+        return Ok(());
+    };
+    let (dt, end) = (case.time.dt, case.time.end);
+
+    match case.flow.initial {
+        InitialFlow::Steady => {
+            summary.startup_excluded_until_s = Some(0.0);
+            summary.startup_rule = "flow.initial = steady: no start-up, nothing excluded".into();
+        }
+        InitialFlow::Rest => {
+            let probe = startup::probe_startup(fluid, dt, end, single)
+                .map_err(fluid_error("single-phase start-up probe"))?;
+            summary.startup_probe_solves = probe.solves;
+            summary.startup_excluded_until_s = Some(probe.settled_at.unwrap_or(f64::INFINITY));
+            summary.startup_rule = format!(
+                "first t from which the single-phase flow started from rest with the same dt \
+                 stays within {} % of the steady single-phase pressure{}",
+                100.0 * startup::STARTUP_TOLERANCE,
+                if probe.settled_at.is_none() {
+                    "; it never settled before time.end, so no peak is reported"
+                } else {
+                    ""
+                }
+            );
+            if probe.settled_at.is_none() {
+                summary.startup_excluded_until_s = None;
+            }
+        }
+    }
+    fluid
+        .initialise()
+        .map_err(fluid_error("initialising the fluid"))?;
+
+    let (membrane, mut x) = Membrane::from_capsule(capsule);
+    let area0 = enclosed_area(&x);
+    let snapshots = out_dir.join("membrane");
+    let fields = out_dir.join("fields");
+    let mut series = CsvWriter::create(&out_dir.join("timeseries.csv"), TIMESERIES_HEADER)?;
+    let mut log = CsvWriter::create(&out_dir.join("coupling_log.csv"), COUPLING_LOG_HEADER)?;
+    let row = |step, t, dt, p, it, res, x: &[_]| TimeseriesRow {
+        step,
+        t,
+        dt,
+        inlet_pressure: p,
+        area: enclosed_area(x),
+        perimeter: perimeter(x),
+        front_x: front_x(x),
+        rear_x: rear_x(x),
+        max_tension: max_tension(&membrane, x),
+        coupling_iterations: it,
+        residual: res,
+    };
+    let p0 = match case.flow.initial {
+        InitialFlow::Rest => 0.0,
+        InitialFlow::Steady => single,
+    };
+    series.row(&row(0, 0.0, 0.0, p0, 0, 0.0, &x).csv())?;
+    output::write_snapshot(&snapshots, 0, 0.0, &membrane, &x)?;
+    if case.output.fields_every > 0 {
+        fluid
+            .write_fields(&fields, 0, 0.0)
+            .map_err(fluid_error("writing the initial fields"))?;
+    }
+
+    let mut coupler = Coupler::new(case.coupling);
+    let (mut t, mut step) = (0.0f64, 0usize);
+    let (mut last_snapshot, mut last_fields) = (0usize, 0usize);
+    let mut last_print = Instant::now();
+    while t < end - 1e-9 * dt {
+        let dt_step = next_step_size(t, dt, end);
+        let report = coupler.advance(fluid, &membrane, &x, dt_step, step + 1, t)?;
+        step += 1;
+        for (attempt, failed) in report.rejected.iter().enumerate() {
+            for (k, r) in failed.history.iter().enumerate() {
+                log.row(&format!(
+                    "{step},{t:e},{:e},{attempt},0,{},{r:e}",
+                    failed.dt,
+                    k + 1
+                ))?;
+            }
+            if progress {
+                eprintln!(
+                    "\nstep {step} (t = {t:.6} s): dt = {:.3e} s rejected ({}), retrying with dt/2",
+                    failed.dt, failed.failure
+                );
+            }
+        }
+        let attempt = report.rejected.len();
+        for (k, r) in report.outcome.history.iter().enumerate() {
+            log.row(&format!(
+                "{step},{t:e},{:e},{attempt},1,{},{r:e}",
+                report.dt,
+                k + 1
+            ))?;
+        }
+        let solves: usize = report.rejected.iter().map(|f| f.history.len()).sum();
+        summary.fluid_solves += solves + report.outcome.iterations;
+        summary.rejected_steps += report.rejected.len();
+        t = snap_to_grid(t + report.dt, dt, end);
+        x = report.outcome.positions;
+        if capsule.area_correction {
+            x = try_correct_area(&x, area0).map_err(|source| RunError::Membrane {
+                step,
+                t,
+                source,
+            })?;
+        }
+        let p = report.outcome.inlet_pressure;
+        let r = row(
+            step,
+            t,
+            report.dt,
+            p,
+            report.outcome.iterations,
+            report.outcome.residual,
+            &x,
+        );
+        series.row(&r.csv())?;
+        summary.record_step(report.outcome.iterations, t);
+        summary.record_pressure(t, p);
+        summary.area_drift.record(r.area, area0);
+
+        let every = |n: usize| n > 0 && step % n == 0;
+        if every(case.output.snapshots_every) {
+            output::write_snapshot(&snapshots, step, t, &membrane, &x)?;
+            last_snapshot = step;
+        }
+        if every(case.output.fields_every) {
+            fluid
+                .write_fields(&fields, step, t)
+                .map_err(fluid_error("writing the fields"))?;
+            last_fields = step;
+        }
+        if every(100) {
+            summary.wall_time_s = clock.elapsed().as_secs_f64();
+            summary.write(out_dir)?;
+        }
+        if progress && last_print.elapsed().as_secs_f64() > 0.2 {
+            last_print = Instant::now();
+            eprint!(
+                "\rstep {step:>7}  t = {t:.5} s  ΔP = {p:.6} Pa  iterations {:>3}  residual {:.1e}   ",
+                report.outcome.iterations, report.outcome.residual
+            );
+        }
+    }
+    if last_snapshot != step {
+        output::write_snapshot(&snapshots, step, t, &membrane, &x)?;
+    }
+    if case.output.fields_every > 0 && last_fields != step {
+        fluid
+            .write_fields(&fields, step, t)
+            .map_err(fluid_error("writing the final fields"))?;
+    }
+    Ok(())
+}
+
+/// The step that reaches the next grid point `k·dt` after `t` (or `end`).
+fn next_step_size(t: f64, dt: f64, end: f64) -> f64 {
+    let k = (t / dt + 1e-6).floor() + 1.0;
+    let target = (k * dt).min(end);
+    target - t
+}
+
+/// `t` put exactly on `k·dt` or `end` when within 1e-9·dt of it (no drift from summing dt).
+fn snap_to_grid(t: f64, dt: f64, end: f64) -> f64 {
+    let on_grid = (t / dt).round() * dt;
+    if (end - t).abs() < 1e-9 * dt {
+        end
+    } else if (on_grid - t).abs() < 1e-9 * dt {
+        on_grid
+    } else {
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{next_step_size, snap_to_grid};
+
+    #[test]
+    fn steps_return_to_the_grid_after_a_halved_step_and_end_on_time() {
+        let dt = 1e-3;
+        assert!((next_step_size(0.0, dt, 1.0) - dt).abs() < 1e-18);
+        assert!((next_step_size(0.0105, dt, 1.0) - 0.5 * dt).abs() < 1e-15);
+        assert!((next_step_size(0.0110000000001, dt, 1.0) - dt).abs() < 1e-12);
+        assert!((next_step_size(0.9995, dt, 1.0) - 0.5e-3).abs() < 1e-15);
+        // Summing dt drifts; snapping does not.
+        let mut t = 0.0;
+        for _ in 0..2000 {
+            t = snap_to_grid(t + next_step_size(t, dt, 2.0), dt, 2.0);
+        }
+        assert_eq!(t, 2.0);
+    }
+}

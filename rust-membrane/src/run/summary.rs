@@ -1,0 +1,128 @@
+//! `summary.json`: what a run found (peak inlet pressure, blocking factor, area drift) and
+//! what it cost. It is written when the run starts (`complete: false`), rewritten at the end
+//! (`complete: true`), and on an error rewritten with `complete: false` and the message, so it
+//! always describes the files beside it. Writes go to a temporary file renamed over the old
+//! one: a reader never sees half a summary.
+//!
+//! **Blocking factor** (paper, §3, after Cobos et al. 2009): `f = ΔP_single / max ΔP_capsule`
+//! at the same Re, with `ΔP_single` the steady single-phase inlet pressure and the maximum
+//! taken over `t ≥ startup_excluded_until_s` (see `run::startup`).
+
+use super::output::io_error;
+use super::RunError;
+use serde::Serialize;
+use std::path::Path;
+
+/// Relative change of the enclosed area `A(t)/A(0) − 1`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct AreaDrift {
+    /// At the last accepted step.
+    #[serde(rename = "final")]
+    pub last: f64,
+    /// Largest `|A(t)/A(0) − 1|` over the run.
+    pub max_abs: f64,
+}
+
+impl AreaDrift {
+    pub fn record(&mut self, area: f64, initial: f64) {
+        self.last = area / initial - 1.0;
+        self.max_abs = self.max_abs.max(self.last.abs());
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub case: String,
+    pub fluid: String,
+    pub complete: bool,
+    /// The error that stopped the run, if any.
+    pub error: Option<String>,
+    /// Largest inlet pressure over `t ≥ startup_excluded_until_s` (Pa).
+    pub peak_pressure_pa: Option<f64>,
+    pub peak_time_s: Option<f64>,
+    pub single_phase_pressure_pa: Option<f64>,
+    /// `single_phase_pressure_pa / peak_pressure_pa`.
+    pub blocking_factor: Option<f64>,
+    /// The start-up transient excluded from the peak: `t` below this is not searched.
+    pub startup_excluded_until_s: Option<f64>,
+    /// How `startup_excluded_until_s` was found.
+    pub startup_rule: String,
+    pub area_drift: AreaDrift,
+    /// Accepted time steps.
+    pub steps: usize,
+    /// Attempts rejected and retried with dt/2.
+    pub rejected_steps: usize,
+    /// Fluid solves of the coupled run (every coupling iteration, rejected ones included).
+    pub fluid_solves: usize,
+    /// Fluid solves of the single-phase start-up probe.
+    pub startup_probe_solves: usize,
+    /// Coupling iterations per accepted step.
+    pub mean_coupling_iterations: Option<f64>,
+    pub max_coupling_iterations: usize,
+    /// Time reached (s).
+    pub t_s: f64,
+    pub wall_time_s: f64,
+    /// The resolved case.
+    pub settings: serde_json::Value,
+}
+
+impl Summary {
+    pub fn new(case: &capsule_case::case::Case, fluid: String) -> Self {
+        Summary {
+            case: case.name.clone(),
+            fluid,
+            complete: false,
+            error: None,
+            peak_pressure_pa: None,
+            peak_time_s: None,
+            single_phase_pressure_pa: None,
+            blocking_factor: None,
+            startup_excluded_until_s: None,
+            startup_rule: String::new(),
+            area_drift: AreaDrift::default(),
+            steps: 0,
+            rejected_steps: 0,
+            fluid_solves: 0,
+            startup_probe_solves: 0,
+            mean_coupling_iterations: None,
+            max_coupling_iterations: 0,
+            t_s: 0.0,
+            wall_time_s: 0.0,
+            settings: serde_json::to_value(case).unwrap_or(serde_json::Value::Null),
+        }
+    }
+
+    /// Take the inlet pressure `p` at time `t` into the peak if `t` is past the start-up.
+    pub fn record_pressure(&mut self, t: f64, p: f64) {
+        let Some(t_startup) = self.startup_excluded_until_s else {
+            return;
+        };
+        if t >= t_startup && self.peak_pressure_pa.map_or(true, |peak| p > peak) {
+            self.peak_pressure_pa = Some(p);
+            self.peak_time_s = Some(t);
+            self.blocking_factor = self.single_phase_pressure_pa.map(|s| s / p);
+        }
+    }
+
+    /// Count an accepted step of `iterations` coupling iterations.
+    pub fn record_step(&mut self, iterations: usize, t: f64) {
+        let total = self.mean_coupling_iterations.unwrap_or(0.0) * self.steps as f64;
+        self.steps += 1;
+        self.mean_coupling_iterations = Some((total + iterations as f64) / self.steps as f64);
+        self.max_coupling_iterations = self.max_coupling_iterations.max(iterations);
+        self.t_s = t;
+    }
+
+    /// Write `dir/summary.json` atomically.
+    pub fn write(&self, dir: &Path) -> Result<(), RunError> {
+        let path = dir.join("summary.json");
+        let tmp = dir.join("summary.json.tmp");
+        let mut text = serde_json::to_string_pretty(self).map_err(|e| RunError::Io {
+            path: path.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        text.push('\n');
+        std::fs::write(&tmp, text).map_err(io_error(&tmp))?;
+        std::fs::rename(&tmp, &path).map_err(io_error(&path))
+    }
+}
