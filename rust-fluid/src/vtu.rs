@@ -37,7 +37,7 @@ impl ChannelFlow {
         (u, p)
     }
 
-    /// Write the committed u and p to `path` (ASCII VTU).
+    /// Write the committed u and p to `path` (ASCII VTU, the committed time as `TimeValue`).
     pub fn write_vtu(&self, path: &Path) -> Result<(), FluidError> {
         let (u, p) = self.vertex_fields(&self.committed.u);
         let mesh = &self.mesh;
@@ -48,6 +48,12 @@ impl ChannelFlow {
             "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">"
         );
         let _ = writeln!(s, "<UnstructuredGrid>");
+        let _ = writeln!(
+            s,
+            "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" \
+             format=\"ascii\">{:.12e}</DataArray></FieldData>",
+            self.committed.time
+        );
         let _ = writeln!(
             s,
             "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",

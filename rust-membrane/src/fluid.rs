@@ -7,6 +7,7 @@
 //! pressures in Pa.
 
 pub mod fake;
+pub mod rust_fem;
 
 use nalgebra::Vector2;
 use std::path::Path;
