@@ -89,6 +89,28 @@ pub enum PreviousRun {
 /// (`timeseries.csv`, `coupling_log.csv`, `summary.json`, `membrane/membrane_*`, the files
 /// directly in `fields/`) are removed so that no stale file survives beside the new ones.
 pub fn prepare_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError> {
+    let previous = inspect_run_dir(dir, force)?;
+    for name in ["timeseries.csv", "coupling_log.csv", "summary.json"] {
+        remove_if_present(&dir.join(name))?;
+    }
+    for (sub, prefix) in [("membrane", Some("membrane_")), ("fields", None)] {
+        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if path.is_file() && prefix.map_or(true, |p| name.starts_with(p)) {
+                remove_if_present(&path)?;
+            }
+        }
+    }
+    Ok(previous)
+}
+
+/// What [`prepare_run_dir`] would do, without touching anything: the refusal comes before
+/// any expensive set-up (a fluid server, a factorisation).
+pub fn inspect_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError> {
     let summary = dir.join("summary.json");
     let previous = match std::fs::read_to_string(&summary) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => PreviousRun::None,
@@ -118,21 +140,6 @@ pub fn prepare_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError>
             }
         }
     };
-    for name in ["timeseries.csv", "coupling_log.csv", "summary.json"] {
-        remove_if_present(&dir.join(name))?;
-    }
-    for (sub, prefix) in [("membrane", Some("membrane_")), ("fields", None)] {
-        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if path.is_file() && prefix.map_or(true, |p| name.starts_with(p)) {
-                remove_if_present(&path)?;
-            }
-        }
-    }
     Ok(previous)
 }
 

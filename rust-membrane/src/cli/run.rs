@@ -1,8 +1,23 @@
-//! `capsule run CASE`: run a case with a fluid solver.
+//! `capsule run CASE [--fluid rust|fenicsx] [--out DIR] [--quiet] [--force]`: run a case with
+//! a fluid solver (`capsule_membrane::run::run_case`) into its run directory.
 //!
-//! Filled in by the coupling driver; until a fluid solver exists it says so and exits 2.
+//! - `--fluid rust`: the in-process FEM solver (`fluid::rust_fem::RustFem`).
+//! - `--fluid fenicsx`: the FEniCSx server over ZeroMQ at `--endpoint` (the `launch` script
+//!   starts it and passes `--endpoint`, `--fluid-pid`, `--fluid-log`; the mesh the server
+//!   reads is `--mesh-dir`, by default `OUT/mesh`, where `launch` writes it).
+//!
+//! A directory holding a finished run is refused unless `--force`; an unfinished one is
+//! replaced (both say so on stderr). Errors exit 2 via `main`, after `summary.json` has been
+//! written with `complete: false` and the message.
 
-use std::path::PathBuf;
+use anyhow::Context;
+use capsule_case::case::Case;
+use capsule_membrane::fluid::rust_fem::RustFem;
+use capsule_membrane::fluid::zmq_client::{ClientOptions, Pid, ZmqFluid};
+use capsule_membrane::fluid::FluidSolver;
+use capsule_membrane::run::{inspect_run_dir, prepare_run_dir, run_case, PreviousRun, Summary};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 /// Arguments of `capsule run`.
 #[derive(Debug, clap::Args)]
@@ -15,13 +30,162 @@ pub struct RunArgs {
     /// Run directory (default: the case's `output.dir`, else `results/<case name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// No progress line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Overwrite a finished run in the run directory.
+    #[arg(long)]
+    pub force: bool,
+    /// ZeroMQ endpoint of the FEniCSx fluid server (`--fluid fenicsx`).
+    #[arg(long)]
+    pub endpoint: Option<String>,
+    /// Mesh directory the server reads (`capsule mesh CASE -o DIR`); default `OUT/mesh`.
+    #[arg(long)]
+    pub mesh_dir: Option<PathBuf>,
+    /// Pid of the fluid server, to notice at once when it dies.
+    #[arg(long)]
+    pub fluid_pid: Option<u32>,
+    /// The fluid server's log, named in error messages.
+    #[arg(long)]
+    pub fluid_log: Option<PathBuf>,
+    /// Longest wait for one reply of the fluid server, in seconds.
+    #[arg(long, default_value_t = 600.0)]
+    pub fluid_timeout: f64,
+    /// Record every message exchanged with the fluid server to this file.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FluidKind {
+    Rust,
+    Fenicsx,
+}
+
+fn fluid_kind(name: &str) -> anyhow::Result<FluidKind> {
+    match name {
+        "rust" => Ok(FluidKind::Rust),
+        "fenicsx" => Ok(FluidKind::Fenicsx),
+        other => anyhow::bail!("--fluid {other:?}: expected \"rust\" or \"fenicsx\""),
+    }
 }
 
 pub fn execute(args: &RunArgs) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "{}: no fluid solver is available yet (the `{}` fluid is not built); \
-         `capsule check` and `capsule mesh` work",
-        args.case.display(),
-        args.fluid
-    )
+    let kind = fluid_kind(&args.fluid)?;
+    if !(args.fluid_timeout > 0.0 && args.fluid_timeout.is_finite()) {
+        anyhow::bail!(
+            "--fluid-timeout {}: expected a positive number of seconds",
+            args.fluid_timeout
+        );
+    }
+    let case = Case::from_file(&args.case)?;
+    let dir = args.out.clone().unwrap_or_else(|| case.output.dir.clone());
+    // Refuse a finished run before any set-up; clean the directory only once the fluid is up.
+    inspect_run_dir(&dir, args.force)?;
+    let progress = !args.quiet;
+    let summary = match kind {
+        FluidKind::Rust => {
+            let mut fluid = RustFem::new(&case)
+                .map_err(anyhow::Error::from)
+                .with_context(|| format!("{}: building the rust fluid", args.case.display()))?;
+            run(&case, &mut fluid, &dir, args.force, progress)?
+        }
+        FluidKind::Fenicsx => {
+            let endpoint = args.endpoint.as_deref().with_context(|| {
+                "--fluid fenicsx needs --endpoint ADDR of a running fluid server \
+                 (./launch CASE starts one and passes it)"
+            })?;
+            let mesh_dir = args.mesh_dir.clone().unwrap_or_else(|| dir.join("mesh"));
+            let options = ClientOptions {
+                timeout: Duration::from_secs_f64(args.fluid_timeout),
+                liveness: args.fluid_pid.map(|p| Box::new(Pid(p)) as _),
+                record: args.record.clone(),
+            };
+            let context = fenicsx_context(endpoint, args.fluid_log.as_deref());
+            let mut fluid = ZmqFluid::connect_with(endpoint, &args.case, &mesh_dir, options)
+                .map_err(anyhow::Error::from)
+                .with_context(|| context.clone())?;
+            let summary = run(&case, &mut fluid, &dir, args.force, progress)
+                .with_context(|| context.clone())?;
+            fluid.shutdown().context("shutting the fluid server down")?;
+            summary
+        }
+    };
+    report(&summary, &dir)
+}
+
+fn fenicsx_context(endpoint: &str, log: Option<&Path>) -> String {
+    match log {
+        Some(log) => format!("FEniCSx fluid at {endpoint} (its log: {})", log.display()),
+        None => format!("FEniCSx fluid at {endpoint}"),
+    }
+}
+
+/// Clean the run directory (saying what was replaced) and run the case.
+fn run(
+    case: &Case,
+    fluid: &mut dyn FluidSolver,
+    dir: &Path,
+    force: bool,
+    progress: bool,
+) -> anyhow::Result<Summary> {
+    match prepare_run_dir(dir, force)? {
+        PreviousRun::None => {}
+        PreviousRun::Incomplete => eprintln!(
+            "capsule run: {} held an unfinished run; it is replaced",
+            dir.display()
+        ),
+        PreviousRun::Forced => eprintln!(
+            "capsule run: --force: the previous run in {} is replaced",
+            dir.display()
+        ),
+    }
+    run_case(case, fluid, dir, progress).with_context(|| {
+        format!(
+            "run of {} stopped; what was written is in {} (summary.json: complete: false)",
+            case.source.display(),
+            dir.display()
+        )
+    })
+}
+
+fn report(summary: &Summary, dir: &Path) -> anyhow::Result<()> {
+    let num = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.6} {unit}"));
+    let mut text = format!(
+        "{}: {} steps ({} rejected), {:.2} coupling iterations per step, {:.1} s\n",
+        summary.case,
+        summary.steps,
+        summary.rejected_steps,
+        summary.mean_coupling_iterations.unwrap_or(0.0),
+        summary.wall_time_s
+    );
+    text += &format!(
+        "  single-phase ΔP {}, peak ΔP {} at t = {}, blocking factor {}\n",
+        num(summary.single_phase_pressure_pa, "Pa"),
+        num(summary.peak_pressure_pa, "Pa"),
+        num(summary.peak_time_s, "s"),
+        summary
+            .blocking_factor
+            .map_or("-".into(), |f| format!("{f:.4}"))
+    );
+    text += &format!(
+        "  area drift {:+.3e} (max {:.3e}); results in {}\n",
+        summary.area_drift.last,
+        summary.area_drift.max_abs,
+        dir.display()
+    );
+    super::print(&text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unknown_fluid_is_refused_by_name() {
+        let err = fluid_kind("openfoam").unwrap_err().to_string();
+        assert!(err.contains("openfoam") && err.contains("rust") && err.contains("fenicsx"));
+        assert_eq!(fluid_kind("rust").unwrap(), FluidKind::Rust);
+        assert_eq!(fluid_kind("fenicsx").unwrap(), FluidKind::Fenicsx);
+    }
 }
