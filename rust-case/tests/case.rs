@@ -636,7 +636,7 @@ fn missing_key_is_an_error_naming_it() {
     );
     let t = text(&[]).replace("[mesh]\nnx = 24\nny = 4\n", "");
     let msg = Case::from_str(&t, "x.toml").unwrap_err().to_string();
-    assert!(msg.contains("`mesh`") && msg.contains("missing"), "{msg}");
+    assert!(msg.starts_with("x.toml: `mesh`: missing"), "{msg}");
 }
 
 #[test]

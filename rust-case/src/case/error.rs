@@ -77,18 +77,18 @@ impl CaseError {
     /// A toml error (syntax, type, unknown or missing key), with the dotted key it is about.
     pub(crate) fn from_toml(path: &Path, text: &str, err: &toml::de::Error) -> Self {
         let message = err.message().trim().to_string();
-        let span = err.span();
-        let mut key = span.as_ref().and_then(|s| key_at(text, s.start));
-        // A missing key is reported at its table: append the key serde names.
-        if let Some(field) = quoted_after(&message, "missing field") {
-            key = Some(match key {
-                Some(table) if !table.ends_with(&format!(".{field}")) && table != field => {
-                    format!("{table}.{field}")
+        let mut span = err.span();
+        let key = match quoted_after(&message, "missing field") {
+            // A missing key is reported with the span of its table (empty at the top level).
+            Some(field) => match span.as_ref().and_then(|s| table_with_span(text, s)) {
+                Some(table) => Some(format!("{table}.{field}")),
+                None => {
+                    span = None;
+                    Some(field.to_string())
                 }
-                Some(k) => k,
-                None => field.to_string(),
-            });
-        }
+            },
+            None => span.as_ref().and_then(|s| key_at(text, s.start)),
+        };
         CaseError {
             path: path.to_path_buf(),
             position: span.map(|s| line_column(text, s.start)),
@@ -221,6 +221,14 @@ fn key_span(text: &str, key: &str) -> Option<Range<usize>> {
     let entries = entries(text)?;
     let e = entries.into_iter().find(|e| e.key == key)?;
     e.key_span.or(e.item_span)
+}
+
+/// The dotted name of the table whose span is exactly `span`.
+fn table_with_span(text: &str, span: &Range<usize>) -> Option<String> {
+    entries(text)?
+        .into_iter()
+        .find(|e| e.item_span.as_ref() == Some(span))
+        .map(|e| e.key)
 }
 
 /// The dotted key whose key or value contains byte `offset`: the innermost one.

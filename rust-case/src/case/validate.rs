@@ -224,8 +224,8 @@ fn capsule(
         return Err(c.invalid(
             "capsule.poisson_ratio",
             show(nu),
-            "a Poisson ratio ν in (−1, 0.5) (0.5, incompressible, makes K = Eh/(1−ν²) \
-             and T0 = αE/(1−ν²) finite only in the open interval)",
+            "a Poisson ratio ν in (−1, 0.5), the range of an isotropic elastic material \
+             (positive shear and bulk moduli; 0.5 is the incompressible limit)",
         ));
     }
     let h = c.positive(

@@ -1,0 +1,579 @@
+//! `capsule check CASE [--json]`: validate a case and print its inputs and the derived
+//! parameters of DESIGN §3 (V̄, G_s, E, K, a, a0, T0, T0·h, the Laplace jump T0·h/a, ...), the
+//! explicit-membrane stability estimate and the resolved inertia, as a table or as JSON.
+//!
+//! The JSON is the validated case itself (the keys of docs/CASE_FORMAT.md, every default
+//! filled in, SI units) plus `derived` (what the table adds) and `warnings`; the launcher
+//! reads `output.dir` from it.
+
+use capsule_case::case::{
+    approx, distance_to_wall, show, significant, Case, CouplingScheme, Inertia,
+};
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Arguments of `capsule check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// The case file (TOML).
+    pub case: PathBuf,
+    /// Print the validated case, its derived parameters and warnings as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn execute(args: &CheckArgs) -> anyhow::Result<()> {
+    let case = Case::from_file(&args.case)?;
+    let report = Report::new(&case);
+    if args.json {
+        super::print(&(serde_json::to_string_pretty(&report)? + "\n"))
+    } else {
+        super::print(&report.table())
+    }
+}
+
+/// What `capsule check --json` prints.
+#[derive(Debug, Serialize)]
+pub struct Report<'a> {
+    #[serde(flatten)]
+    pub case: &'a Case,
+    pub derived: Derived,
+    pub warnings: Vec<String>,
+}
+
+/// Derived parameters that are not fields of [`Case`] already (SI units).
+#[derive(Debug, Serialize)]
+pub struct Derived {
+    /// `β = H0/Hs`.
+    pub beta: f64,
+    pub nodes: usize,
+    pub cells: usize,
+    /// Smallest and largest cell size (m), `QuadMesh::cell_size_range`.
+    pub cell_size_m: [f64; 2],
+    /// Time steps to `time.end`.
+    pub steps: usize,
+    /// `ρHs²/μ` (s).
+    pub viscous_time_s: f64,
+    /// `L/V̄` (s).
+    pub transit_time_s: f64,
+    /// Lubrication estimate of the single-phase inlet pressure (Pa), a sanity check.
+    pub lubrication_pressure_pa: f64,
+    pub inertia: Inertia,
+    pub inertia_reason: String,
+    pub capsule: Option<CapsuleDerived>,
+}
+
+/// Derived parameters of the capsule (SI units).
+#[derive(Debug, Serialize)]
+pub struct CapsuleDerived {
+    /// `T0·h` (N/m).
+    pub pre_tension_n_per_m: f64,
+    /// `T0·h/a` (Pa).
+    pub laplace_pressure_pa: f64,
+    /// `μa/G_s` (s).
+    pub membrane_time_s: f64,
+    /// Spacing of the Lagrangian points on the initial half circle, `πa/(points−1)` (m).
+    pub point_spacing_m: f64,
+    /// Distance from the capsule to the wall at t = 0, `d − a` (m).
+    pub wall_clearance_m: f64,
+    /// `centre_x − a` (m).
+    pub inlet_clearance_m: f64,
+    /// `(8/π)·μ·Δx/K` for the smallest and the largest cell (s).
+    pub explicit_stability_dt_s: [f64; 2],
+    /// Where `time.dt` is against that range: `"below"`, `"within"` or `"above"`.
+    pub dt_against_explicit_estimate: &'static str,
+}
+
+impl<'a> Report<'a> {
+    pub fn new(case: &'a Case) -> Self {
+        let mesh = case.quad_mesh();
+        let (dx_min, dx_max) = mesh.cell_size_range();
+        let (inertia, inertia_reason) = case.resolved_inertia();
+        let mut warnings = Vec::new();
+        let capsule = case.capsule.as_ref().map(|c| {
+            let (lo, hi) = case.explicit_stability_dt();
+            let dt = case.time.dt;
+            let position = if dt > hi {
+                "above"
+            } else if dt > lo {
+                "within"
+            } else {
+                "below"
+            };
+            if dt > lo {
+                let scheme = case.coupling.scheme;
+                let consequence = if scheme == CouplingScheme::Explicit {
+                    "coupling.scheme = \"explicit\" will likely blow up: choose a strongly \
+                     coupled scheme or a smaller dt"
+                        .to_string()
+                } else {
+                    format!(
+                        "the strongly coupled scheme ({}) does not need it (DESIGN §3)",
+                        scheme_name(scheme)
+                    )
+                };
+                warnings.push(format!(
+                    "dt = {} s is {} the explicit-membrane stability estimate \
+                     (8/π)μΔx/K = {} … {} s: {consequence}",
+                    show(dt),
+                    if position == "above" {
+                        "above"
+                    } else {
+                        "within"
+                    },
+                    significant(lo, 3),
+                    significant(hi, 3)
+                ));
+            }
+            let spacing = std::f64::consts::PI * c.radius / (c.points - 1) as f64;
+            if spacing > dx_max {
+                warnings.push(format!(
+                    "the Lagrangian points are {} µm apart, more than the largest cell \
+                     ({} µm): the fluid may leak through the membrane; use more \
+                     `capsule.points`",
+                    significant(spacing * 1e6, 3),
+                    significant(dx_max * 1e6, 3)
+                ));
+            }
+            let (distance, _) = distance_to_wall(&case.channel, c.centre_x);
+            CapsuleDerived {
+                pre_tension_n_per_m: c.pre_tension(),
+                laplace_pressure_pa: c.laplace_pressure(),
+                membrane_time_s: case.membrane_time().unwrap_or(f64::NAN),
+                point_spacing_m: spacing,
+                wall_clearance_m: distance - c.radius,
+                inlet_clearance_m: c.centre_x - c.radius,
+                explicit_stability_dt_s: [lo, hi],
+                dt_against_explicit_estimate: position,
+            }
+        });
+        let derived = Derived {
+            beta: case.channel.beta(),
+            nodes: mesh.nodes.len(),
+            cells: mesh.cells.len(),
+            cell_size_m: [dx_min, dx_max],
+            steps: (case.time.end / case.time.dt - 1e-9).ceil() as usize,
+            viscous_time_s: case.viscous_time(),
+            transit_time_s: case.transit_time(),
+            lubrication_pressure_pa: case
+                .channel
+                .lubrication_pressure_drop(case.fluid.viscosity, case.flow.mean_velocity),
+            inertia,
+            inertia_reason,
+            capsule,
+        };
+        Report {
+            case,
+            derived,
+            warnings,
+        }
+    }
+
+    /// The human-readable table.
+    pub fn table(&self) -> String {
+        let (case, d) = (self.case, &self.derived);
+        let mut t = Table::default();
+        t.line(&format!(
+            "case `{}` ({}): valid",
+            case.name,
+            case.source.display()
+        ));
+
+        let ch = &case.channel;
+        t.section("channel (Eq. 1)");
+        t.row(
+            "Hs",
+            mm(ch.hs, None),
+            "mm",
+            "half height at inlet and outlet",
+            m(ch.hs),
+        );
+        t.row(
+            "H0",
+            mm(ch.h0, None),
+            "mm",
+            "half height at the throat",
+            m(ch.h0),
+        );
+        t.row(
+            "L",
+            mm(ch.length, None),
+            "mm",
+            "channel length",
+            m(ch.length),
+        );
+        t.row(
+            "β",
+            approx(d.beta),
+            "",
+            "constriction ratio H0/Hs",
+            show(d.beta),
+        );
+
+        t.section("mesh");
+        t.text(
+            "cells",
+            &format!("{} × {}", case.mesh.nx, case.mesh.ny),
+            &format!("nx × ny: {} nodes, {} cells", d.nodes, d.cells),
+        );
+        t.row(
+            "Δ",
+            format!(
+                "{} … {}",
+                significant(d.cell_size_m[0] * 1e6, 4),
+                significant(d.cell_size_m[1] * 1e6, 4)
+            ),
+            "µm",
+            "cell sizes, L/nx and H0/ny … Hs/ny",
+            format!("{} … {} m", show(d.cell_size_m[0]), show(d.cell_size_m[1])),
+        );
+
+        let fl = &case.fluid;
+        t.section("fluid");
+        t.row(
+            "ρ",
+            approx(fl.density),
+            "kg/m³",
+            "density",
+            format!("{} kg/m³", show(fl.density)),
+        );
+        t.row(
+            "μ",
+            approx(fl.viscosity),
+            "Pa·s",
+            "viscosity",
+            format!("{} Pa·s", show(fl.viscosity)),
+        );
+        t.text("discretisation", &kebab(&fl.discretisation), "");
+        t.text("viscous form", &kebab(&fl.viscous_form), "");
+        t.text(
+            "inertia",
+            &kebab(&d.inertia),
+            &if fl.inertia == Inertia::Auto {
+                d.inertia_reason.clone()
+            } else {
+                "as set in the case file".to_string()
+            },
+        );
+        t.text("time scheme", &kebab(&fl.time_scheme), "");
+
+        let flow = &case.flow;
+        t.section("flow");
+        t.row(
+            "Re",
+            approx(flow.reynolds),
+            "",
+            "Reynolds number ρV̄·2Hs/μ",
+            show(flow.reynolds),
+        );
+        t.row(
+            "V̄",
+            significant(flow.mean_velocity, 2),
+            "m/s",
+            "mean inlet velocity Re·μ/(ρ·2Hs)",
+            format!("{} m/s", show(flow.mean_velocity)),
+        );
+        t.text("initial", &kebab(&flow.initial), "state at t = 0");
+        t.row(
+            "ΔP_lub",
+            significant(d.lubrication_pressure_pa, 4),
+            "Pa",
+            "lubrication estimate 3μq∫dx/H³ (single phase)",
+            format!("{} Pa", show(d.lubrication_pressure_pa)),
+        );
+
+        if let (Some(c), Some(cd)) = (&case.capsule, &d.capsule) {
+            t.section("capsule");
+            t.row(
+                "ā",
+                approx(c.radius_ratio),
+                "",
+                "radius ratio a/H0",
+                show(c.radius_ratio),
+            );
+            t.row("a", mm(c.radius, Some(4)), "mm", "radius ā·H0", m(c.radius));
+            t.row(
+                "a0",
+                mm(c.unstressed_radius, Some(4)),
+                "mm",
+                "unstressed radius a/(1+α)",
+                m(c.unstressed_radius),
+            );
+            t.row(
+                "α",
+                approx(c.pre_inflation),
+                "",
+                "pre-inflation a/a0 − 1",
+                show(c.pre_inflation),
+            );
+            t.row(
+                "Ca_s",
+                approx(c.capillary_number),
+                "",
+                "surface capillary number μV̄/G_s",
+                show(c.capillary_number),
+            );
+            t.row(
+                "G_s",
+                significant(c.shear_modulus, 4),
+                "N/m",
+                "surface shear modulus μV̄/Ca_s",
+                format!("{} N/m", show(c.shear_modulus)),
+            );
+            t.row(
+                "E",
+                significant(c.youngs_modulus, 2),
+                "Pa",
+                "Young's modulus 2(1+ν)G_s/h",
+                format!("{} Pa", show(c.youngs_modulus)),
+            );
+            t.row(
+                "ν",
+                approx(c.poisson_ratio),
+                "",
+                "Poisson ratio",
+                show(c.poisson_ratio),
+            );
+            t.row(
+                "h",
+                mm(c.thickness, None),
+                "mm",
+                "membrane thickness",
+                m(c.thickness),
+            );
+            t.row(
+                "K",
+                significant(c.line_stiffness, 3),
+                "N/m",
+                "line stiffness Eh/(1−ν²)",
+                format!("{} N/m", show(c.line_stiffness)),
+            );
+            t.row(
+                "T0",
+                significant(c.pre_stress, 4),
+                "Pa",
+                "pre-stress αE/(1−ν²) (Eq. 10)",
+                format!("{} Pa", show(c.pre_stress)),
+            );
+            t.row(
+                "T0·h",
+                significant(cd.pre_tension_n_per_m, 4),
+                "N/m",
+                "pre-stress line tension",
+                format!("{} N/m", show(cd.pre_tension_n_per_m)),
+            );
+            t.row(
+                "T0·h/a",
+                significant(cd.laplace_pressure_pa, 4),
+                "Pa",
+                "Laplace pressure jump at rest",
+                format!("{} Pa", show(cd.laplace_pressure_pa)),
+            );
+            t.text(
+                "points",
+                &c.points.to_string(),
+                &format!(
+                    "on the half membrane, {} µm apart",
+                    significant(cd.point_spacing_m * 1e6, 4)
+                ),
+            );
+            t.row(
+                "x_c",
+                mm(c.centre_x, Some(4)),
+                "mm",
+                "initial centre on the axis",
+                m(c.centre_x),
+            );
+            t.row(
+                "clear",
+                format!(
+                    "{} / {}",
+                    significant(cd.inlet_clearance_m * 1e3, 3),
+                    significant(cd.wall_clearance_m * 1e3, 3)
+                ),
+                "mm",
+                "gap to the inlet / to the wall at t = 0",
+                format!(
+                    "{} / {} m",
+                    show(cd.inlet_clearance_m),
+                    show(cd.wall_clearance_m)
+                ),
+            );
+            t.text(
+                "area correction",
+                if c.area_correction { "on" } else { "off" },
+                "",
+            );
+        }
+
+        let time = &case.time;
+        t.section("time");
+        t.row("dt", approx(time.dt), "s", "time step", secs(time.dt));
+        t.row(
+            "end",
+            approx(time.end),
+            "s",
+            &format!("end time: {} steps", d.steps),
+            secs(time.end),
+        );
+        t.row(
+            "t_ν",
+            significant(d.viscous_time_s, 3),
+            "s",
+            "viscous time ρHs²/μ",
+            secs(d.viscous_time_s),
+        );
+        if let Some(cd) = &d.capsule {
+            t.row(
+                "t_m",
+                significant(cd.membrane_time_s, 3),
+                "s",
+                "membrane relaxation time μa/G_s",
+                secs(cd.membrane_time_s),
+            );
+        }
+        t.row(
+            "L/V̄",
+            significant(d.transit_time_s, 3),
+            "s",
+            "transit time",
+            secs(d.transit_time_s),
+        );
+        if let Some(cd) = &d.capsule {
+            let [lo, hi] = cd.explicit_stability_dt_s;
+            t.row(
+                "dt_expl",
+                format!("{} … {}", significant(lo, 3), significant(hi, 3)),
+                "s",
+                &format!(
+                    "explicit estimate (8/π)μΔx/K; dt is {} it",
+                    cd.dt_against_explicit_estimate
+                ),
+                format!("{} … {} s", show(lo), show(hi)),
+            );
+        }
+
+        let co = &case.coupling;
+        t.section("coupling (DESIGN §4)");
+        if case.capsule.is_none() {
+            t.line("  not used: a single-phase case has no membrane to couple");
+        }
+        t.text(
+            "scheme",
+            scheme_name(co.scheme),
+            &format!(
+                "tolerance {}, ≤ {} iterations, relaxation {}, reuse {}, filter {}, \
+                 ≤ {} retries",
+                show(co.tolerance),
+                co.max_iterations,
+                show(co.relaxation),
+                co.reuse,
+                show(co.filter),
+                co.max_retries
+            ),
+        );
+
+        let out = &case.output;
+        t.section("output");
+        t.text(
+            "dir",
+            &out.dir.display().to_string(),
+            &format!(
+                "fields every {}, membrane every {}, checkpoints every {} steps (0: never)",
+                out.fields_every, out.snapshots_every, out.checkpoint_every
+            ),
+        );
+
+        for w in &self.warnings {
+            t.line("");
+            t.line(&format!("warning: {w}"));
+        }
+        t.out
+    }
+}
+
+fn scheme_name(s: CouplingScheme) -> &'static str {
+    match s {
+        CouplingScheme::Explicit => "explicit",
+        CouplingScheme::Constant => "constant",
+        CouplingScheme::Aitken => "aitken",
+        CouplingScheme::IqnIls => "iqn-ils",
+    }
+}
+
+/// The case-file spelling of an enum value.
+fn kebab(v: &impl Serialize) -> String {
+    serde_json::to_value(v)
+        .ok()
+        .and_then(|j| j.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// A length in mm: to `digits` significant digits, or as given (6 digits, trimmed).
+fn mm(v: f64, digits: Option<usize>) -> String {
+    match digits {
+        Some(n) => significant(v * 1e3, n),
+        None => approx(v * 1e3),
+    }
+}
+
+fn m(v: f64) -> String {
+    format!("{} m", show(v))
+}
+
+fn secs(v: f64) -> String {
+    format!("{} s", show(v))
+}
+
+/// Display width: combining marks (the bar of V̄) take no column.
+fn width(s: &str) -> usize {
+    s.chars()
+        .filter(|c| !('\u{300}'..='\u{36f}').contains(c))
+        .count()
+}
+
+/// `s` padded to `w` columns, with at least two spaces after it.
+fn pad_right(s: &str, w: usize) -> String {
+    format!("{s}{}", " ".repeat(w.saturating_sub(width(s)).max(2)))
+}
+
+fn pad_left(s: &str, w: usize) -> String {
+    format!("{}{s}", " ".repeat(w.saturating_sub(width(s))))
+}
+
+/// Rows `symbol = value unit   description   (full precision)`.
+#[derive(Default)]
+struct Table {
+    out: String,
+}
+
+impl Table {
+    const SYMBOL: usize = 15;
+    const LEFT: usize = 40;
+    const WHAT: usize = 48;
+
+    fn line(&mut self, s: &str) {
+        self.out.push_str(s.trim_end());
+        self.out.push('\n');
+    }
+
+    fn section(&mut self, title: &str) {
+        self.line("");
+        self.line(title);
+    }
+
+    fn row(&mut self, symbol: &str, value: String, unit: &str, what: &str, full: String) {
+        let left = format!("{} = {value} {unit}", pad_left(symbol, Self::SYMBOL));
+        let line = format!(
+            "{}{}{full}",
+            pad_right(left.trim_end(), Self::LEFT),
+            pad_right(what, Self::WHAT)
+        );
+        self.line(&line);
+    }
+
+    fn text(&mut self, label: &str, value: &str, what: &str) {
+        let left = format!("{} = {value}", pad_left(label, Self::SYMBOL));
+        self.line(&format!("{}{what}", pad_right(&left, Self::LEFT)));
+    }
+}

@@ -1,0 +1,197 @@
+//! `capsule check` driven as a user would: the real binary on the shipped cases and on bad
+//! ones (exit code 2, a message naming the file and the key, never a panic).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
+
+fn capsule(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_capsule"))
+        .args(args)
+        .current_dir(repo(""))
+        .output()
+        .expect("the capsule binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A case file written into this test's temporary directory.
+fn temp_case(name: &str, text: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_check");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn check_fig3_prints_the_derived_parameters_of_design() {
+    let o = capsule(&["check", "cases/paper/fig3.toml"]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    for expected in [
+        "V̄ = 1.0e-3 m/s",
+        "G_s = 1.667e-5 N/m",
+        "E = 5.0 Pa",
+        "4.996666666666667 Pa", // the full-precision value beside it
+        "a = 0.3505 mm",
+        "a0 = 0.3186 mm",
+        "K = 6.65e-5 N/m",
+        "T0 = 0.6653 Pa",
+        "T0·h/a = 0.01899 Pa",
+        "Ca_s = 0.06",
+        "β = 0.43",
+        "Re = 1 ",
+        "α = 0.1 ",
+        "dt_expl = 3.05e-4 … 7.09e-4 s",
+        "inertia = unsteady",
+        "243 × 27",
+    ] {
+        assert!(out.contains(expected), "`{expected}` not in:\n{out}");
+    }
+    // dt = 1e-3 s is above the explicit estimate: a warning, not an error.
+    assert!(out.contains("warning: dt = 1e-3 s is above"), "{out}");
+    assert!(out.contains("does not need it"), "{out}");
+}
+
+#[test]
+fn check_json_is_the_case_with_derived_values() {
+    let o = capsule(&["check", "cases/paper/fig3.toml", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("valid JSON");
+    assert_eq!(j["name"], "fig3");
+    assert_eq!(j["output"]["dir"], "results/fig3"); // what ./launch reads
+    assert_eq!(j["fluid"]["discretisation"], "q2-p1disc");
+    let c = &j["capsule"];
+    assert!((c["youngs_modulus"].as_f64().unwrap() - 4.996666666666667).abs() < 1e-12);
+    assert!((c["radius"].as_f64().unwrap() - 0.35045e-3).abs() < 1e-15);
+    let d = &j["derived"];
+    assert_eq!(d["inertia"], "unsteady");
+    let laplace = d["capsule"]["laplace_pressure_pa"].as_f64().unwrap();
+    assert!((laplace - 0.018985).abs() < 1e-6, "{laplace}");
+    assert_eq!(d["capsule"]["dt_against_explicit_estimate"], "above");
+    assert_eq!(d["steps"], 2000);
+    assert_eq!(j["warnings"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn check_single_phase_has_no_capsule_rows() {
+    let o = capsule(&["check", "cases/ci/single_phase_coarse.toml"]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        out.contains("V̄ = 1.0e-3 m/s") && !out.contains("G_s"),
+        "{out}"
+    );
+    assert!(!out.contains("warning"), "{out}");
+}
+
+#[test]
+fn check_every_shipped_case() {
+    for case in [
+        "cases/paper/fig3.toml",
+        "cases/paper/single_phase.toml",
+        "cases/ci/fig3_coarse.toml",
+        "cases/ci/single_phase_coarse.toml",
+    ] {
+        let o = capsule(&["check", case]);
+        assert_eq!(o.status.code(), Some(0), "{case}: {}", stderr(&o));
+    }
+}
+
+/// The bad case exits 2 with `capsule: FILE...: KEY...` on stderr and nothing on stdout.
+fn assert_rejected(o: &Output, file: &str, key: &str, value: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.starts_with("capsule: "), "{err}");
+    assert!(err.contains(file), "file {file} not in: {err}");
+    assert!(err.contains(&format!("`{key}`")), "key {key} not in: {err}");
+    assert!(err.contains(value), "value {value} not in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(o.stdout.is_empty());
+}
+
+#[test]
+fn bad_value_exits_2_naming_file_key_and_value() {
+    let o = capsule(&["check", "rust-case/tests/data/poisson_ratio_half.toml"]);
+    assert_rejected(
+        &o,
+        "poisson_ratio_half.toml:16:1",
+        "capsule.poisson_ratio",
+        "= 0.5",
+    );
+}
+
+#[test]
+fn unknown_key_exits_2() {
+    let o = capsule(&["check", "rust-case/tests/data/unknown_key.toml"]);
+    assert_rejected(
+        &o,
+        "unknown_key.toml:8:1",
+        "fluid.viscosty",
+        "unknown field",
+    );
+}
+
+#[test]
+fn capsule_in_the_wall_exits_2() {
+    let o = capsule(&[
+        "check",
+        "rust-case/tests/data/capsule_at_throat.toml",
+        "--json",
+    ]);
+    assert_rejected(&o, "capsule_at_throat.toml", "capsule.centre_x", "2.25e-3");
+}
+
+#[test]
+fn toml_syntax_and_type_errors_exit_2() {
+    let fig3 = std::fs::read_to_string(repo("cases/paper/fig3.toml")).unwrap();
+    let typed = temp_case(
+        "typed.toml",
+        &fig3.replace("points = 238", "points = \"many\""),
+    );
+    let o = capsule(&["check", typed.to_str().unwrap()]);
+    assert_rejected(&o, "typed.toml:", "capsule.points", "\"many\"");
+    let broken = temp_case("broken.toml", &fig3.replace("dt = 1.0e-3", "dt = 1.0e-3 s"));
+    let o = capsule(&["check", broken.to_str().unwrap()]);
+    assert_rejected(&o, "broken.toml:", "time.dt", "expected");
+}
+
+#[test]
+fn missing_file_exits_2() {
+    let o = capsule(&["check", "cases/no_such_case.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("capsule: cases/no_such_case.toml: cannot read"),
+        "{err}"
+    );
+}
+
+#[test]
+fn usage_errors_exit_2_and_help_exits_0() {
+    for args in [
+        &["check"][..],
+        &["frobnicate"][..],
+        &[][..],
+        &["check", "a", "b"][..],
+    ] {
+        let o = capsule(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+    }
+    let o = capsule(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    for cmd in ["check", "mesh", "run"] {
+        assert!(stdout(&o).contains(cmd), "{}", stdout(&o));
+    }
+}
