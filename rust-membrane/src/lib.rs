@@ -5,3 +5,4 @@ pub mod fluid;
 pub mod membrane;
 pub mod coupling;
 pub mod run;
+pub mod sweep;
