@@ -10,6 +10,13 @@ use crate::case::MeshSpec;
 use crate::channel::Channel;
 use serde::Serialize;
 
+pub mod checksum;
+pub mod msh;
+pub mod vtu;
+
+pub use checksum::MeshChecksum;
+pub use msh::MeshError;
+
 /// Boundary markers, as stored in the mesh files (gmsh physical tags).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[repr(u8)]
