@@ -123,8 +123,12 @@ def report(result):
     trend = {1: "increases", -1: "decreases", 0: "is not monotone"}[result["peak_trend"]]
     lines.append(f"claim 'the lower Ca_s, the higher the peak': the peak {trend} with Ca_s -> "
                  f"{'holds' if result['peak_decreases_with_ca'] else 'DOES NOT hold'}")
-    lines.append(f"claim 'peak when the tip reaches the throat': largest |t_peak - t(front = L/2)| "
-                 f"= {result['max_abs_lag_s']:.3g} s")
+    if math.isnan(result["max_abs_lag_s"]):
+        lines.append("claim 'peak when the tip reaches the throat': not testable, the front "
+                     "never reaches x = L/2 in these runs")
+    else:
+        lines.append(f"claim 'peak when the tip reaches the throat': largest "
+                     f"|t_peak - t(front = L/2)| = {result['max_abs_lag_s']:.3g} s")
     lines.append(f"every peak above the single-phase pressure: {result['all_above_single_phase']}")
     return "\n".join(lines)
 

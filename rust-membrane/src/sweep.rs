@@ -90,9 +90,9 @@ impl Sweep {
     /// Read a sweep file and its base case.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Sweep, SweepError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read {
+        let text = std::fs::read_to_string(path).map_err(|cause| SweepError::Read {
             path: path.to_path_buf(),
-            source,
+            cause,
         })?;
         Sweep::from_str(&text, path)
     }
@@ -219,9 +219,9 @@ impl Sweep {
             })?;
         // The base must be a valid case by itself: its own errors are then reported against
         // its own file and lines, not against a run.
-        Case::from_str(&base_text, &base_path).map_err(|source| SweepError::Base {
+        Case::from_str(&base_text, &base_path).map_err(|cause| SweepError::Base {
             path: path.to_path_buf(),
-            source,
+            cause: Box::new(cause),
         })?;
         let base: Table = toml::from_str(&base_text).expect("a validated case is a TOML table");
         Ok(Sweep {
@@ -257,8 +257,8 @@ impl Sweep {
             }
             let dir = sweep_dir.join("runs").join(&id);
             let case_text = self.case_text(&id, &values)?;
-            let case = Case::from_str(&case_text, dir.join("case.toml")).map_err(|source| {
-                let key = source
+            let case = Case::from_str(&case_text, dir.join("case.toml")).map_err(|cause| {
+                let key = cause
                     .key()
                     .filter(|k| self.is_sweep_key(k))
                     .map(str::to_string);
@@ -266,7 +266,7 @@ impl Sweep {
                     path: self.path.clone(),
                     key,
                     run: id.clone(),
-                    source,
+                    cause: Box::new(cause),
                 }
             })?;
             runs.push(Run {

@@ -9,10 +9,10 @@ use std::path::PathBuf;
 /// A sweep that cannot be expanded or whose results cannot be written.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
-    #[error("{}: cannot read the sweep file: {source}", path.display())]
+    #[error("{}: cannot read the sweep file: {cause}", path.display())]
     Read {
         path: PathBuf,
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// TOML syntax or a wrong type (the message is toml's).
     #[error("{}: {message}", path.display())]
@@ -26,8 +26,11 @@ pub enum SweepError {
         expected: String,
     },
     /// The base case does not read or does not validate on its own.
-    #[error("{}: `base`: the base case is not valid: {source}", path.display())]
-    Base { path: PathBuf, source: CaseError },
+    #[error("{}: `base`: the base case is not valid: {cause}", path.display())]
+    Base {
+        path: PathBuf,
+        cause: Box<CaseError>,
+    },
     /// A dotted key of `[grid]` or `[set]` cannot be set into the case: its path runs
     /// through a value that is not a table.
     #[error("{}: `{table}.\"{key}\"`: cannot set `{key}` in the case: `{blocking}` is a {kind}, not a table", path.display())]
@@ -40,12 +43,12 @@ pub enum SweepError {
     },
     /// A run's case does not validate. `key` is the sweep key the case error is about (an
     /// unknown key, a value out of range), when it is one of the sweep's keys.
-    #[error("{}: {}run `{run}`: {source}", path.display(), KeyPrefix(key.as_deref()))]
+    #[error("{}: {}run `{run}`: {cause}", path.display(), KeyPrefix(key.as_deref()))]
     Case {
         path: PathBuf,
         key: Option<String>,
         run: String,
-        source: CaseError,
+        cause: Box<CaseError>,
     },
     /// Two runs of the grid have the same run id (a value listed twice, or two values that
     /// print the same).
@@ -57,11 +60,11 @@ pub enum SweepError {
         second: usize,
     },
     /// A file of the sweep directory cannot be written or read.
-    #[error("{}: cannot {action}: {source}", path.display())]
+    #[error("{}: cannot {action}: {cause}", path.display())]
     Io {
         path: PathBuf,
         action: &'static str,
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }
 

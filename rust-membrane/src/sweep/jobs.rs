@@ -87,10 +87,10 @@ pub fn run_sweep(
     let runs = sweep.runs(&options.dir)?;
     let io = |path: &Path, action: &'static str| {
         let path = path.to_path_buf();
-        move |source| SweepError::Io {
+        move |cause| SweepError::Io {
             path,
             action,
-            source,
+            cause,
         }
     };
     std::fs::create_dir_all(options.dir.join("runs"))
@@ -161,10 +161,10 @@ fn already_complete(run: &Run) -> Option<Summary> {
 /// (so that a run that dies early is not read as the earlier one).
 fn prepare(run: &Run) -> Result<(), SweepError> {
     let io = |path: PathBuf, action| {
-        move |source| SweepError::Io {
+        move |cause| SweepError::Io {
             path,
             action,
-            source,
+            cause,
         }
     };
     std::fs::create_dir_all(&run.dir).map_err(io(run.dir.clone(), "create the run directory"))?;

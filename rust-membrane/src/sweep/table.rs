@@ -96,10 +96,10 @@ impl Summary {
 
 /// Write `sweep.csv` for `results` (in grid order) with the swept `keys` as columns.
 pub fn write_csv(path: &Path, keys: &[String], results: &[RunResult]) -> Result<(), SweepError> {
-    let io = |source| SweepError::Io {
+    let io = |cause| SweepError::Io {
         path: path.to_path_buf(),
         action: "write the sweep table",
-        source,
+        cause,
     };
     let mut out = Vec::new();
     let mut header: Vec<String> = vec!["run_id".into()];
