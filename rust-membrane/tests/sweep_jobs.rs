@@ -104,6 +104,13 @@ fn every_run_gets_its_case_failures_are_reported_and_the_others_go_on() {
         "{}",
         failure.reason
     );
+    assert!(
+        failure
+            .reason
+            .ends_with(": step 7: the coupling did not converge"),
+        "the summary's own error is part of the reason: {}",
+        failure.reason
+    );
 
     // The case each run got is the base with the grid value and the `[set]` value.
     let case = capsule_case::case::Case::from_file(results[2].dir.join("case.toml")).unwrap();

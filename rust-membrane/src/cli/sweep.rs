@@ -100,11 +100,8 @@ pub fn execute(args: &SweepArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     for (result, failure) in &failed {
-        let code = failure
-            .exit_code
-            .map_or("none".to_string(), |c| c.to_string());
         eprintln!(
-            "run `{}` failed: {} (exit code {code}); last lines of {}:",
+            "run `{}` failed: {}; last lines of {}:",
             result.id,
             failure.reason,
             result.dir.join("stderr.log").display()

@@ -48,7 +48,7 @@ pub enum RunStatus {
 pub struct RunFailure {
     /// The exit code, `None` if the process was killed by a signal or did not start.
     pub exit_code: Option<i32>,
-    /// One line: what went wrong.
+    /// One line: what went wrong (with the summary's `error` when it has one).
     pub reason: String,
     /// The last lines of `stderr.log`.
     pub stderr_tail: Vec<String>,
@@ -193,7 +193,12 @@ fn outcome(run: &Run, status: RunStatus, summary: Option<Summary>) -> RunResult 
 /// Run one case as its own process and judge the outcome.
 fn execute(run: &Run, fluid: &str, executable: &Path) -> RunResult {
     let stderr_path = run.dir.join("stderr.log");
-    let failed = |exit_code, reason: String, summary| {
+    let failed = |exit_code, reason: String, summary: Option<Summary>| {
+        // The run's own account of what stopped it, when its summary has one.
+        let reason = match summary.as_ref().and_then(Summary::error) {
+            Some(message) => format!("{reason}: {message}"),
+            None => reason,
+        };
         let failure = RunFailure {
             exit_code,
             reason,

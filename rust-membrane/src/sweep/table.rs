@@ -7,8 +7,8 @@
 //! wall_time_s`), `complete`, `error`. `area_drift` is the summary's `area_drift.final`
 //! (`A(t_end)/A(0) − 1`; a plain number is taken as it is) and `area_drift_max_abs` its
 //! `area_drift.max_abs`. A field the summary lacks or gives as `null` is an empty cell;
-//! `error` is empty for a run that completed and otherwise says why (with the summary's own
-//! `error` when it has one).
+//! `error` is empty for a run that completed and otherwise says why
+//! ([`super::RunFailure::reason`]).
 
 use super::jobs::{RunResult, RunStatus};
 use super::{grid, SweepError};
@@ -122,10 +122,7 @@ pub fn write_csv(path: &Path, keys: &[String], results: &[RunResult]) -> Result<
             && !matches!(result.status, RunStatus::Failed(_));
         row.push(complete.to_string());
         row.push(match &result.status {
-            RunStatus::Failed(failure) => match result.summary.as_ref().and_then(Summary::error) {
-                Some(message) => format!("{}: {message}", failure.reason),
-                None => failure.reason.clone(),
-            },
+            RunStatus::Failed(failure) => failure.reason.clone(),
             _ => String::new(),
         });
         writeln!(out, "{}", csv_row(&row)).map_err(io)?;

@@ -54,7 +54,8 @@ pub fn write_sweep(dir: &Path, sweep_text: &str) -> PathBuf {
 /// `run CASE --fluid F --out DIR --quiet`, appends `CASE` to `dir/invocations.log`, then
 /// - fails with exit code 3 and three lines on stderr if the case has
 ///   `capillary_number = 0.04`,
-/// - exits 0 with `"complete": false` if the case has `capillary_number = 0.1`,
+/// - exits 0 with `"complete": false` and an `error` if the case has
+///   `capillary_number = 0.1`,
 /// - otherwise writes a complete summary with `peak_pressure_pa` = 10 × Ca_s (read from
 ///   the case, so a row of `sweep.csv` can be traced to its run), `blocking_factor` null.
 pub fn fake_capsule(dir: &Path) -> PathBuf {
@@ -74,13 +75,13 @@ case "$ca" in
     echo "error: the fluid solve failed: singular matrix" >&2
     exit 3 ;;
 0.1)
-    complete=false ;;
+    complete=false; error='"step 7: the coupling did not converge"' ;;
 *)
-    complete=true ;;
+    complete=true; error=null ;;
 esac
 peak=$(awk "BEGIN {{ print 10 * $ca }}")
 cat > "$6/summary.json" <<JSON
-{{"case": "fake", "fluid": "$4", "complete": $complete, "peak_pressure_pa": $peak,
+{{"case": "fake", "fluid": "$4", "complete": $complete, "error": $error, "peak_pressure_pa": $peak,
  "peak_time_s": 0.83, "single_phase_pressure_pa": 0.25, "blocking_factor": null,
  "area_drift": -0.0009, "steps": 10, "mean_coupling_iterations": 4.5, "wall_time_s": 1.25}}
 JSON
