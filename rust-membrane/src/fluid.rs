@@ -8,6 +8,7 @@
 
 pub mod fake;
 pub mod rust_fem;
+pub mod zmq_client;
 
 use nalgebra::Vector2;
 use std::path::Path;
