@@ -83,7 +83,7 @@ def pull_back(cell_coords: np.ndarray, points: np.ndarray, guess=None, iteration
     """Reference coordinates of ``points`` (n,2) in bilinear cells with vertex coordinates
     ``cell_coords`` (n,4,2) in dolfinx geometry order (Newton, to 1e-14 relative)."""
     X = np.full_like(points, 0.5) if guess is None else guess.copy()
-    scale = np.abs(cell_coords).max() + 1.0
+    scale = np.abs(cell_coords).max(initial=0.0) + 1.0
     for _ in range(iterations):
         phi, dphi = _q1(X)
         r = np.einsum("nk,nkd->nd", phi, cell_coords) - points
@@ -135,7 +135,12 @@ class PointSources:
         self.cells = local[self.mine]
         coords = self._x[self._geom_dofs[self.cells]]
         self.reference = pull_back(coords, points_mm[self.mine])
-        self.phi = self._basix.tabulate(0, self.reference)[0, :, :, 0]
+        nd = self._dofs_x.shape[1]
+        self.phi = (
+            self._basix.tabulate(0, self.reference)[0, :, :, 0]
+            if len(self.mine)
+            else np.empty((0, nd))  # basix asserts on zero points
+        )
         owners = self.cm.comm.allreduce(len(self.mine), op=MPI.SUM)
         if owners != self.count:
             raise RuntimeError(f"{owners} owners for {self.count} points (partition bug)")
