@@ -71,13 +71,15 @@ _count = [0]
 
 
 class ServerProcess:
-    def __init__(self, run_dir, fluid="analytic-stand-in", timeout=30.0, case=CASE):
+    def __init__(self, run_dir, fluid="analytic-stand-in", timeout=30.0, case=CASE, ranks=1):
         _count[0] += 1
         self.endpoint = f"ipc://{run_dir}/fluid{_count[0]}.ipc"
         self.log = run_dir / f"fluid{_count[0]}.log"
         env = dict(os.environ, PYTHONPATH=str(ROOT / "fenicsx-fluid"))
+        mpi = ["mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", str(ranks)] \
+            if ranks > 1 else []
         self.proc = subprocess.Popen(
-            [PYTHON, "-m", "fenicsx_fluid.server", "--endpoint", self.endpoint,
+            mpi + [PYTHON, "-m", "fenicsx_fluid.server", "--endpoint", self.endpoint,
              "--case", str(case), "--mesh-dir", str(run_dir / "mesh"),
              "--timeout", str(timeout), "--fluid", fluid],
             stderr=open(self.log, "w"), env=env)
@@ -273,3 +275,54 @@ def test_real_solver_over_the_wire_equals_in_process(run_dir):
     assert abs(out["single_phase_pressure"] / lub - 1) < 0.02
     p0, p1 = (s["inlet_pressure"] for s in out["steps"])
     assert p0 > p1 > out["single_phase_pressure"]
+
+
+def _mpiexec_works():
+    try:
+        r = subprocess.run(["mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "2",
+                            PYTHON, "-c", "from mpi4py import MPI; print(MPI.COMM_WORLD.size)"],
+                           capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return r.returncode == 0 and r.stdout.split() == ["2", "2"]
+
+
+@pytest.mark.skipif(not _mpiexec_works(), reason="mpiexec -n 2 does not run here")
+def test_two_ranks_serve_the_same_numbers_and_stop_on_sigterm(run_dir):
+    """Rank 0 relays each request to rank 1 and both call the solver collectively: the real
+    solver on 2 ranks gives the serial numbers (to round-off of the parallel direct solve);
+    SIGTERM to mpiexec ends both ranks without a traceback."""
+    pytest.importorskip("dolfinx")
+    from fenicsx_fluid.solver import FluidSolver
+    from mpi4py import MPI
+
+    server = ServerProcess(run_dir, fluid="fenicsx", ranks=2)
+    try:
+        out = fake_membrane.run(server.endpoint, CASE, run_dir / "mesh", steps=2, iterations=1)
+    except BaseException:
+        server.kill()
+        raise
+    server.sock.close(linger=0)
+    assert server.wait(30) == 0, server.log.read_text()
+    assert "(2 rank(s)" in server.log.read_text()
+    case = load_case(CASE)
+    solver = FluidSolver(case, run_dir / "mesh", MPI.COMM_SELF)
+    x, f = np.array(out["positions"]), np.array(out["forces"])
+    assert out["single_phase_pressure"] == pytest.approx(solver.single_phase_pressure(), rel=1e-10)
+    solver.initialise()
+    for step in out["steps"]:
+        u, p = solver.solve_step(case.dt, x, f)
+        solver.commit()
+        np.testing.assert_allclose(step["velocities"], u, rtol=1e-9, atol=1e-9 * np.abs(u).max())
+        assert step["inlet_pressure"] == pytest.approx(p, rel=1e-10)
+
+    # SIGTERM to mpiexec: OpenMPI forwards it to the ranks, which shut down cleanly; its own
+    # exit status after a signal is OpenMPI's (1), not the server's
+    server = ServerProcess(run_dir, ranks=2)
+    server.greet()
+    server.proc.send_signal(signal.SIGTERM)
+    t0 = time.monotonic()
+    assert server.wait(20) is not None
+    assert time.monotonic() - t0 < 10
+    log = server.log.read_text()
+    assert "SIGTERM received: shutting down" in log and "Traceback" not in log, log
