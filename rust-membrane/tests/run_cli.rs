@@ -1,0 +1,97 @@
+//! `capsule run` end to end: the real binary with the in-process Rust fluid on the CI case
+//! (`cases/ci/fig3_coarse.toml`, 9×81 cells, 80 points, 30 steps of 1 ms from rest), then
+//! the refusal to overwrite a finished run, `--force`, and bad flags (exit code 2).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn capsule(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_capsule"))
+        .args(args)
+        .output()
+        .expect("capsule runs")
+}
+
+fn ci_case() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../cases/ci/fig3_coarse.toml")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("capsule-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn the_ci_case_runs_with_the_rust_fluid_and_a_finished_run_is_kept_unless_forced() {
+    let dir = scratch("ci");
+    let out = dir.to_str().unwrap();
+    let case = ci_case();
+    let case = case.to_str().unwrap();
+    let o = capsule(&["run", case, "--fluid", "rust", "--out", out, "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["complete"], true);
+    assert_eq!(s["steps"], 30);
+    assert!(s["fluid"].as_str().unwrap().starts_with("rust"));
+    // The start-up spike (several Pa at the first step from rest) is not the peak.
+    let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let pressures: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(pressures.len(), 31);
+    let spike = pressures.iter().cloned().fold(0.0, f64::max);
+    let single = s["single_phase_pressure_pa"].as_f64().unwrap();
+    let peak = s["peak_pressure_pa"].as_f64().unwrap();
+    assert!(spike > 10.0 * single, "spike {spike}, single {single}");
+    let t_startup = s["startup_excluded_until_s"].as_f64().unwrap();
+    assert!(t_startup > 0.0 && t_startup < 0.03, "{t_startup}");
+    assert!(
+        peak > single && peak < 1.2 * single,
+        "peak {peak}, single {single}"
+    );
+    assert!((s["blocking_factor"].as_f64().unwrap() - single / peak).abs() < 1e-15);
+    // Snapshots every 5 steps (case), fields every 10 (VTU).
+    assert!(dir.join("membrane/membrane_000030.vtk").is_file());
+    assert!(dir.join("fields").read_dir().unwrap().count() >= 4);
+
+    // Again: refused, and nothing touched.
+    let o = capsule(&["run", case, "--fluid", "rust", "--out", out, "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert!(dir.join("membrane/membrane_000030.vtk").is_file());
+
+    // Forced: replaced (and said so).
+    let o = capsule(&["run", case, "--out", out, "--quiet", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("replaced"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_fluid_flags_exit_2_with_a_message_naming_them() {
+    let dir = scratch("flags");
+    let out = dir.to_str().unwrap();
+    let case = ci_case();
+    let case = case.to_str().unwrap();
+    let o = capsule(&["run", case, "--fluid", "openfoam", "--out", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("openfoam"), "{}", stderr(&o));
+
+    let o = capsule(&["run", case, "--fluid", "fenicsx", "--out", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--endpoint"), "{}", stderr(&o));
+    assert!(!dir.join("summary.json").exists(), "no run started");
+
+    let o = capsule(&["run", "no/such/case.toml", "--out", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no/such/case.toml"), "{}", stderr(&o));
+}
