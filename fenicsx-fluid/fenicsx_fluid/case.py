@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Optional
 
@@ -87,12 +87,14 @@ class Fluid:
     inertia: str
     time_scheme: str
 
+    #: What ``auto`` resolves to for this case (docs/CASE_FORMAT.md "Inertia auto", as
+    #: ``Case::resolved_inertia``): ``full`` if Re > 1; else ``unsteady`` if the viscous time
+    #: ``ρHs²/μ`` is ≥ 1 % of ``time.end`` or (capsule) ≥ 10 % of ``μa/G_s``; else ``none``.
+    auto_inertia: str = "unsteady"
+
     @property
     def resolved_inertia(self) -> str:
-        """``auto`` resolves to ``unsteady``: at the paper's Re ≤ 1 convective inertia changes
-        the single-phase pressure by 2e-5 relative (DESIGN §3) while ``ρ∂u/∂t`` sets the
-        start-up transient."""
-        return "unsteady" if self.inertia == "auto" else self.inertia
+        return self.auto_inertia if self.inertia == "auto" else self.inertia
 
 
 @dataclass(frozen=True)
@@ -111,6 +113,7 @@ class Capsule:
     pre_inflation: float
     points: int
     centre_x: float
+    shear_modulus: float
 
     @property
     def pre_stress(self) -> float:
@@ -201,13 +204,32 @@ class _Table:
         return a if self.has(a) else b
 
 
-def _clears_wall(channel: Channel, cx: float, radius: float) -> bool:
-    """The upper half circle ``y = sqrt(a² − (x−cx)²)`` stays below the wall ``H(x)``."""
+def wall_distance(channel: Channel, cx: float) -> float:
+    """Minimum distance from ``(cx, 0)`` to the cosine wall ``y = H(x)``, ``0 ≤ x ≤ L`` (Eq. 1):
+    4097 samples, every sampled local minimum refined by golden-section search
+    (docs/CASE_FORMAT.md)."""
     import numpy as np
 
-    x = cx + radius * np.cos(np.linspace(0.0, np.pi, 2001))
-    y = np.sqrt(np.maximum(radius**2 - (x - cx) ** 2, 0.0))
-    return bool(np.all(y < channel.height(x)))
+    d = lambda x: np.hypot(x - cx, channel.height(x))  # noqa: E731
+    xs = np.linspace(0.0, channel.length, 4097)
+    ds = d(xs)
+    best = float(ds.min())
+    g = (np.sqrt(5) - 1) / 2
+    for k in range(len(xs)):
+        if ds[k] <= ds[max(k - 1, 0)] and ds[k] <= ds[min(k + 1, len(xs) - 1)]:
+            a, b = xs[max(k - 1, 0)], xs[min(k + 1, len(xs) - 1)]
+            for _ in range(60):
+                c1, c2 = b - g * (b - a), a + g * (b - a)
+                if d(c1) < d(c2):
+                    b = c2
+                else:
+                    a = c1
+            best = min(best, float(d(0.5 * (a + b))))
+    return best
+
+
+def _clears_wall(channel: Channel, cx: float, radius: float) -> bool:
+    return wall_distance(channel, cx) > radius
 
 
 def load_case(path) -> Case:
@@ -224,10 +246,17 @@ def load_case(path) -> Case:
     tab = {k: _Table(path, k, raw.get(k, {})) for k in _KEYS if k}
 
     name = raw.get("name", path.stem)
-    if not isinstance(name, str) or not name:
-        raise CaseError(f"{path}: `name` = {name!r}: expected a non-empty string")
+    if not isinstance(name, str) or not name or "/" in name or "\\" in name:
+        raise CaseError(f"{path}: `name` = {name!r}: expected a non-empty string without / or \\")
 
     ch = tab["channel"]
+    if "channel" in raw:
+        for key in ("hs", "h0", "length"):
+            if not ch.has(key):
+                raise CaseError(
+                    f"{path}: missing key `channel.{key}`: a [channel] table needs hs, h0 and"
+                    " length (omit the table for the paper's channel)"
+                )
     hs = ch.number("hs", 0.5e-3)
     h0 = ch.number("h0", 0.215e-3)
     length = ch.number("length", 4.5e-3)
@@ -267,6 +296,20 @@ def load_case(path) -> Case:
     if "time" not in raw:
         raise CaseError(f"{path}: missing table [time] (keys dt, end)")
     dt, end = tm.number("dt"), tm.number("end")
+    if end < dt:
+        raise CaseError(f"{path}: `time.end` = {end!r}: expected end ≥ dt = {dt!r}")
+
+    cpl = tab["coupling"]
+    cpl.choice("scheme", COUPLING_SCHEMES, "iqn-ils")
+    cpl.number("tolerance", 1e-3)
+    cpl.integer("max_iterations", 50, 1)
+    relaxation = cpl.number("relaxation", 0.5)
+    if relaxation > 1:
+        raise CaseError(f"{path}: `coupling.relaxation` = {relaxation!r}: expected a value in (0, 1]")
+    cpl.integer("reuse", 8)
+    cpl.integer("max_retries", 4)
+    if cpl.number("filter", 1e-10, positive=False) < 0:
+        raise CaseError(f"{path}: `coupling.filter` = {cpl.data['filter']!r}: expected a value ≥ 0")
 
     out = tab["output"]
     fields_every = out.integer("fields_every", 100)
@@ -291,12 +334,25 @@ def load_case(path) -> Case:
             young = 2 * (1 + nu) * gs / thickness
         else:
             young = cp.number("youngs_modulus")
+            gs = young * thickness / (2 * (1 + nu))
         cx = cp.number("centre_x", length / 6)
         if not (cx - radius > 0 and cx + radius < length and _clears_wall(channel, cx, radius)):
             raise CaseError(
                 f"{path}: `capsule.centre_x` = {cx!r}: the capsule of radius {radius!r} m must lie"
                 f" strictly inside the channel"
             )
-        capsule = Capsule(radius, young, nu, thickness, alpha, cp.integer("points", 238, 8), cx)
+        capsule = Capsule(
+            radius, young, nu, thickness, alpha, cp.integer("points", 238, 8), cx, gs
+        )
 
+    t_visc = rho * hs**2 / mu
+    if re > 1:
+        auto = "full"
+    elif t_visc >= 0.01 * end or (
+        capsule is not None and t_visc >= 0.1 * mu * capsule.radius / capsule.shear_modulus
+    ):
+        auto = "unsteady"
+    else:
+        auto = "none"
+    fluid = replace(fluid, auto_inertia=auto)
     return Case(str(name), path, channel, nx, ny, fluid, flow, dt, end, fields_every, capsule)

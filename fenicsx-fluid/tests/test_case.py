@@ -1,6 +1,7 @@
 """The case reader: defaults and derived quantities of docs/CASE_FORMAT.md, and messages that
 name the file and the key of every bad value."""
 
+import dataclasses
 import math
 
 import pytest
@@ -10,7 +11,9 @@ from fenicsx_fluid.case import CaseError, load_case
 
 
 def test_defaults_and_mean_velocity_from_reynolds(tmp_path):
-    c = load_case(write_case(tmp_path / "c.toml", merged(channel={"hs": None, "h0": None, "length": None})))
+    tables = merged()
+    del tables["channel"]
+    c = load_case(write_case(tmp_path / "c.toml", tables))
     assert c.name == "c"
     assert (c.channel.hs, c.channel.h0, c.channel.length) == (0.5e-3, 0.215e-3, 4.5e-3)
     assert c.fluid.discretisation == "q2-p1disc"
@@ -50,6 +53,10 @@ def test_capsule_derived_quantities(tmp_path):
         ({"mesh": {"nx": 0}}, ["mesh.nx", "≥ 1"]),
         ({"mesh": {"ny": 2.5}}, ["mesh.ny", "integer"]),
         ({"channel": {"h0": 0.6e-3}}, ["channel.h0", "β"]),
+        ({"channel": {"length": None}}, ["channel.length", "missing"]),
+        ({"time": {"end": 1e-4}}, ["time.end", "dt"]),
+        ({"": {"name": "a/b"}}, ["name"]),
+        ({"coupling": {"relaxation": 1.5}}, ["coupling.relaxation", "(0, 1]"]),
         ({"capsule": {"radius": 0.3e-3, "capillary_number": 0.06, "centre_x": 0.2e-3}}, ["capsule.centre_x", "inside"]),
         ({"capsule": {"radius": 0.23e-3, "capillary_number": 0.06, "centre_x": 2.25e-3}}, ["capsule.centre_x"]),
     ],
@@ -71,3 +78,21 @@ def test_missing_file_and_bad_toml(tmp_path):
     p.write_text("[mesh\nnx = 3\n")
     with pytest.raises(CaseError, match="not valid TOML"):
         load_case(p)
+
+
+@pytest.mark.parametrize(
+    "overrides, expected",
+    [
+        ({"flow": {"reynolds": 2.0}}, "full"),  # Re > 1
+        ({}, "unsteady"),  # t_ν = 0.25 s ≥ 1 % of end = 0.01 s
+        ({"time": {"end": 100.0}}, "none"),  # t_ν < 1 % of end, no capsule
+        # ... but with a capsule whose relaxation time μa/G_s is ≤ 10 t_ν: unsteady
+        ({"time": {"end": 100.0}, "capsule": {"radius": 0.35e-3, "capillary_number": 0.06}}, "unsteady"),
+    ],
+)
+def test_auto_inertia_rule(tmp_path, overrides, expected):
+    tables = merged(**overrides)
+    tables["fluid"]["inertia"] = "auto"
+    c = load_case(write_case(tmp_path / "c.toml", tables))
+    assert c.fluid.resolved_inertia == expected
+    assert dataclasses.replace(c.fluid, inertia="none").resolved_inertia == "none"
