@@ -106,7 +106,10 @@ def main(argv=None):
             mesh_dir = tempfile.mkdtemp(prefix="capsule-bench-")
             if MPI.COMM_WORLD.rank == 0:
                 binary = REPO / "target" / "debug" / "capsule"
-                subprocess.run([str(binary), "mesh", args.case, "-o", mesh_dir], check=True)
+                subprocess.run(
+                    [str(binary), "mesh", args.case, "-o", mesh_dir],
+                    check=True, stdout=subprocess.DEVNULL,
+                )
             mesh_dir = MPI.COMM_WORLD.bcast(mesh_dir, root=0)
         solver = FluidSolver(case, mesh_dir)
     except (CaseError, MeshError, subprocess.CalledProcessError) as e:
