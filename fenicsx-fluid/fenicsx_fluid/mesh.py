@@ -71,10 +71,10 @@ def _read_msh_rank0(path: Path):
     """meshio → (points mm (N,2), quads ccw (C,4), lines (F,2), line tags (F,))."""
     import meshio
 
+    if not path.is_file():
+        raise MeshError(f"{path}: no such mesh file (write it with `capsule mesh CASE -o DIR`)")
     try:
         m = meshio.read(path, file_format="gmsh")
-    except FileNotFoundError:
-        raise MeshError(f"{path}: no such mesh file (write it with `capsule mesh CASE -o DIR`)")
     except Exception as e:  # meshio raises several types on malformed files
         raise MeshError(f"{path}: cannot read as gmsh MSH 2.2: {e}") from None
     if "gmsh:physical" not in m.cell_data:

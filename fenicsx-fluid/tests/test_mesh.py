@@ -2,7 +2,6 @@
 writer's, the facet markers found from the file (topologically), the structure used for
 point location, and the reference-cell DPC pressure element."""
 
-import json
 
 import basix
 import numpy as np
@@ -84,3 +83,21 @@ def test_dpc_pressure_is_linear_on_the_reference_cell(make_mesh):
     coef, *_ = np.linalg.lstsq(A, phi, rcond=None)
     assert np.abs(A @ coef - phi).max() < 1e-13
     assert np.linalg.matrix_rank(coef) == 3
+
+
+def test_bad_mesh_files_name_the_file(tmp_path, make_mesh):
+    from fenicsx_fluid.mesh import MeshError
+
+    with pytest.raises(MeshError, match=r"no such mesh file .*capsule mesh"):
+        read_channel_mesh(tmp_path)
+    (tmp_path / "mesh.msh").write_text("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n")
+    with pytest.raises(MeshError, match=str(tmp_path / "mesh.msh")):
+        read_channel_mesh(tmp_path)
+    # a case whose mesh table does not match the mesh directory
+    from fenicsx_fluid.case import load_case
+    from fenicsx_fluid.solver import FluidSolver
+
+    case, _ = make_mesh(mesh={"nx": 30, "ny": 4})
+    _, other = make_mesh(mesh={"nx": 81, "ny": 9})
+    with pytest.raises(MeshError, match=r"81×9 cells but .* mesh.nx = 30, mesh.ny = 4"):
+        FluidSolver(load_case(case), other)

@@ -4,7 +4,6 @@ fields are in SI on the mesh in metres, readable back."""
 import json
 import os
 import subprocess
-import sys
 
 import numpy as np
 import pytest

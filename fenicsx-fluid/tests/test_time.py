@@ -94,8 +94,18 @@ def test_trial_commit_rewind_and_checkpoint(make_mesh):
         s.solve_step(0.0, POINTS, f)
 
 
-def test_steady_initial_state_stays_steady(make_mesh):
-    """Starting from the steady single-phase flow, a step without forces changes nothing."""
-    s = solver(make_mesh, vbar=1e-3, initial="steady")
-    _, p = s.solve_step(1e-3, POINTS, np.zeros_like(POINTS))
-    assert abs(p / s.single_phase_pressure() - 1) < 1e-10
+@pytest.mark.parametrize("inertia, scheme", [("unsteady", "bdf1"), ("full", "bdf1"), ("full", "bdf2"), ("none", "bdf1")])
+def test_steady_initial_state_stays_steady(make_mesh, inertia, scheme):
+    """Starting from the steady single-phase flow (Newton on the full equations when
+    inertia = "full"), steps without forces change nothing: with full inertia the
+    semi-implicit convection ρ((w·∇)u, v), w = uⁿ (or the BDF2 extrapolation, = uⁿ here), is the
+    same operator Newton converged on, so a wrong convective term in the step would show."""
+    s = solver(make_mesh, scheme=scheme, inertia=inertia, vbar=1e-3, initial="steady")
+    steady = s.single_phase_pressure()
+    for _ in range(3):
+        u, p = s.solve_step(1e-3, POINTS, np.zeros_like(POINTS))
+        s.commit()
+        assert abs(p / steady - 1) < 1e-10, p
+    s.points.set_points(POINTS * 1e3)
+    u_steady = s.points.sample(s.steady_state().x.array) * 1e-3
+    assert np.abs(u - u_steady).max() < 1e-10 * np.abs(u_steady).max()
