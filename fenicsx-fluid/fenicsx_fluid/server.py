@@ -159,7 +159,7 @@ class Session:
     def __init__(self, case_path, mesh_dir, comm, factory):
         self.case_path, self.mesh_dir, self.comm, self.factory = case_path, mesh_dir, comm, factory
         self.greeted, self.solver, self.initialised, self.trial = False, None, False, False
-        self.solves = 0
+        self.solves, self.commits = 0, 0
 
     def _require(self, what, ok):
         if not ok:
@@ -170,6 +170,8 @@ class Session:
         kind = m["type"]
         if kind not in protocol.REQUESTS:
             raise RequestError(f"`{kind}` is a reply, not a request")
+        if kind == "shutdown":  # at any time: a client that failed to configure still ends it
+            return {"type": "ok", "request": kind}
         if kind == "hello":
             self.greeted = True
             return {"type": "hello_reply", "peer": f"fenicsx_fluid protocol {protocol.VERSION}"}
@@ -193,8 +195,6 @@ class Session:
             s.initialise()
             self.initialised, self.trial = True, False
             return {"type": "ok", "request": kind}
-        if kind == "shutdown":
-            return {"type": "ok", "request": kind}
         self._require("initialise", self.initialised)
         if kind == "solve_step":
             u, p = s.solve_step(m["dt"], m["positions"], m["forces"])
@@ -207,6 +207,9 @@ class Session:
                 raise RequestError("commit: no trial solve_step since the last commit or rewind")
             s.commit()
             self.trial = False
+            self.commits += 1
+            if self.commits % 100 == 0:
+                log.info("%d steps committed (%d solve_step calls)", self.commits, self.solves)
         elif kind == "rewind":
             s.rewind()
             self.trial = False
@@ -331,11 +334,12 @@ class Server:
             except ProtocolError as e:  # e.g. the solver returned NaN velocities
                 frames = protocol.encode({"type": "error", "message": f"{kind}: {e}"})
                 log.warning("error reply to %s: %s", kind, e)
-            sock.send_multipart(frames)
-            last = time.monotonic()
             if kind == "shutdown" and err is None:
                 log.info("shutdown after %d solve_step(s)", self.session.solves)
+                sock.send_multipart(frames)
                 return EXIT_OK
+            sock.send_multipart(frames)
+            last = time.monotonic()
 
 
 def main(argv=None) -> int:

@@ -277,15 +277,14 @@ fn malformed_messages_get_error_replies() {
     // the server is still serving
     let hello = encode(&Message::Hello { peer: "t".into() }).unwrap();
     assert!(matches!(ask(hello), Message::HelloReply { .. }));
-    assert!(
-        matches!(
-            ask(encode(&Message::Shutdown).unwrap()),
-            Message::Error { .. }
-        ),
-        "shutdown before configure is out of order"
+    // shutdown is accepted at any time, even before configure
+    assert_eq!(
+        ask(encode(&Message::Shutdown).unwrap()),
+        Message::Ok {
+            request: "shutdown".into()
+        }
     );
     drop(socket);
-    signal(server.pid(), "-TERM");
     assert_eq!(server.wait(10.0), Some(0));
 }
 
