@@ -109,3 +109,19 @@ def test_steady_initial_state_stays_steady(make_mesh, inertia, scheme):
     s.points.set_points(POINTS * 1e3)
     u_steady = s.points.sample(s.steady_state().x.array) * 1e-3
     assert np.abs(u - u_steady).max() < 1e-10 * np.abs(u_steady).max()
+
+
+def test_start_up_spike_on_the_paper_mesh(make_mesh):
+    """DESIGN §3: from rest with unsteady inertia the first step's inlet pressure is about
+    7.7 Pa at dt = 1e-3 on 27×243 (31× the steady value), decaying over the next steps."""
+    case_path, mesh_dir = make_mesh()
+    s = FluidSolver(load_case(case_path), mesh_dir)
+    s.initialise()
+    none = np.zeros((0, 2))
+    p = []
+    for _ in range(3):
+        p.append(s.solve_step(1e-3, none, none)[1])
+        s.commit()
+    print("start-up inlet pressures", p)
+    assert abs(p[0] / 7.7 - 1) < 0.01
+    assert p[0] > p[1] > p[2] > s.single_phase_pressure()
