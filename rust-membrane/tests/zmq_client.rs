@@ -415,3 +415,62 @@ fn liveness_checks_see_a_dead_process() {
         "reaped: no /proc entry"
     );
 }
+
+/// The launcher's two usual mistakes: a server that could not start (bad arguments: exit 2)
+/// is a `Peer` error naming its exit status at once, not after the timeout; a `configure`
+/// for another case than the server's is refused with both paths, and the server is still
+/// told to exit.
+#[test]
+fn failed_start_and_mismatched_case_are_reported_at_once() {
+    if skip_without("zmq, mpi4py") {
+        return;
+    }
+    let dir = run_dir("badstart");
+    let child = Command::new(PYTHON)
+        .args(["-m", "fenicsx_fluid.server", "--endpoint"])
+        .arg(format!("ipc://{}/fluid.ipc", dir.display()))
+        .arg("--case")
+        .arg(ci_case())
+        .args(["--mesh-dir", "/nonexistent/mesh"])
+        .env("PYTHONPATH", root().join("fenicsx-fluid"))
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let err = ZmqFluid::connect_with(
+        &format!("ipc://{}/fluid.ipc", dir.display()),
+        &ci_case(),
+        &dir.join("mesh"),
+        ClientOptions {
+            liveness: Some(Box::new(child)),
+            ..ClientOptions::default()
+        },
+    )
+    .err()
+    .expect("connect to a server that exited");
+    assert!(start.elapsed() < Duration::from_secs(10));
+    match err {
+        FluidError::Peer(m) => assert!(m.contains("exit status: 2") && m.contains("hello"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+
+    let mut server = Server::start(&dir, STAND_IN, 30.0);
+    let other_case = root().join("cases/ci/single_phase_coarse.toml");
+    let err = ZmqFluid::connect(
+        &server.endpoint,
+        &other_case,
+        &dir.join("mesh"),
+        Duration::from_secs(30),
+    )
+    .err()
+    .expect("configure with another case");
+    match err {
+        FluidError::Other(m) => assert!(
+            m.contains("refused `configure`") && m.contains("single_phase_coarse.toml"),
+            "{m}"
+        ),
+        other => panic!("{other:?}"),
+    }
+    // the dropped client sent `shutdown`: the server is gone well before its timeout
+    assert_eq!(server.wait(10.0), Some(0), "{}", server.log_text());
+}
