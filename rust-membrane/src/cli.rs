@@ -4,6 +4,7 @@
 pub mod check;
 pub mod mesh;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -24,6 +25,8 @@ pub enum Command {
     Mesh(mesh::MeshArgs),
     /// Run a case with a fluid solver.
     Run(run::RunArgs),
+    /// Run a parameter sweep (each case an independent `capsule run`).
+    Sweep(sweep::SweepArgs),
 }
 
 impl Cli {
@@ -32,6 +35,7 @@ impl Cli {
             Command::Check(args) => check::execute(args),
             Command::Mesh(args) => mesh::execute(args),
             Command::Run(args) => run::execute(args),
+            Command::Sweep(args) => sweep::execute(args),
         }
     }
 }

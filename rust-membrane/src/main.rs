@@ -1,4 +1,4 @@
-//! `capsule`: the command-line tool (check, mesh, run). Parses the command line, runs the
+//! `capsule`: the command-line tool (check, mesh, run, sweep). Parses the command line, runs the
 //! subcommand and reports an error as `capsule: ...` with the whole chain of causes, exit
 //! code 2 (clap's usage errors exit 2 too; `--help` and `--version` exit 0).
 
