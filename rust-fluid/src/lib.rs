@@ -9,7 +9,8 @@
 //! - [`space`]: the Q2 / Q1 / P1disc spaces, their numbering and the bilinear geometry;
 //! - [`assembly`]: the weak form (derived there) and its matrices and vectors;
 //! - [`boundary`]: the Dirichlet data of Eqs. 12–14, found topologically;
-//! - [`sparse`], [`linear`]: the CSC matrix and the faer `LDLᵀ` / LU solvers;
+//! - [`sparse`], [`ordering`], [`linear`]: the CSC matrix, a stable saddle-point elimination
+//!   order, and the faer `LDLᵀ` / LU solvers;
 //! - [`points`]: point sources and velocity sampling;
 //! - [`solver`]: the time stepper [`ChannelFlow`] (BDF1/BDF2, steady Stokes/Navier–Stokes);
 //! - [`norms`]: L2 errors against exact fields (verification);
@@ -18,10 +19,15 @@
 //! Everything public is SI; internally lengths are scaled by `Hs` and the pressure unknown is
 //! `p ℓ/μ` (see [`assembly`]).
 
+// Element loops index several parallel arrays (basis values, gradients, local matrices) by
+// the same local index; explicit ranges read closer to the formulas than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
 pub mod assembly;
 pub mod boundary;
 pub mod linear;
 pub mod norms;
+pub mod ordering;
 pub mod points;
 pub mod quadrature;
 pub mod solver;

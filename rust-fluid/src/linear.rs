@@ -1,7 +1,8 @@
 //! Sparse direct solvers (faer 0.24) for the constrained saddle-point systems.
 //!
 //! - Symmetric indefinite systems (Stokes, unsteady Stokes, explicit convection): sparse
-//!   `LDLᵀ` with AMD ordering and signed dynamic regularisation (+1 expected on velocity and
+//!   `LDLᵀ` in the saddle-point order of [`crate::ordering`] (AMD on the velocities, each
+//!   pressure after its cells' velocities) with signed dynamic regularisation (+1 expected on velocity and
 //!   constrained rows, −1 on pressure rows; pivots that are tiny or of the wrong sign become
 //!   `±δ`, δ = 1e-14, DESIGN §5). The symbolic factorisation depends only on the pattern and
 //!   is shared between the operators of different time steps.
@@ -15,6 +16,7 @@ use crate::FluidError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::solvers::SolveCore;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
     SymmetricOrdering,
@@ -37,12 +39,26 @@ pub enum Symbolic {
 }
 
 impl Symbolic {
-    /// Symbolic `LDLᵀ` (AMD ordering) of a symmetric pattern.
-    pub fn ldlt(matrix: &CscMatrix) -> Result<Self, FluidError> {
+    /// Symbolic `LDLᵀ` of a symmetric pattern, with the elimination order `order`
+    /// (`order[k]` eliminated k-th; see [`crate::ordering`]) or plain AMD when `None`.
+    pub fn ldlt(matrix: &CscMatrix, order: Option<&[usize]>) -> Result<Self, FluidError> {
+        let inverse = order.map(|o| {
+            let mut inv = vec![0usize; o.len()];
+            for (k, &d) in o.iter().enumerate() {
+                inv[d] = k;
+            }
+            inv
+        });
+        let ordering = match (order, &inverse) {
+            (Some(o), Some(inv)) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(o, inv, matrix.n))
+            }
+            _ => SymmetricOrdering::Amd,
+        };
         let sym = factorize_symbolic_cholesky(
             matrix.as_faer().symbolic(),
             Side::Lower,
-            SymmetricOrdering::Amd,
+            ordering,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| FluidError::Factorisation(format!("symbolic LDLᵀ: {e:?}")))?;
@@ -62,7 +78,7 @@ enum Numeric {
         symbolic: Arc<SymbolicCholesky<usize>>,
         values: Vec<f64>,
     },
-    Lu(Lu<usize, f64>),
+    Lu(Box<Lu<usize, f64>>),
 }
 
 /// A factorised matrix that solves `A x = b`.
@@ -120,7 +136,7 @@ impl Factorised {
             Symbolic::Lu(sym) => {
                 let lu = Lu::try_new_with_symbolic(sym.clone(), matrix.as_faer())
                     .map_err(|e| FluidError::Factorisation(format!("numeric LU: {e:?}")))?;
-                (Numeric::Lu(lu), 0)
+                (Numeric::Lu(Box::new(lu)), 0)
             }
         };
         Ok(Factorised {
@@ -167,13 +183,21 @@ impl Factorised {
         }
     }
 
+    /// One back-solve without refinement and its relative residual (diagnostics).
+    pub fn solve_unrefined(&self, b: &[f64]) -> (Vec<f64>, f64) {
+        let mut x = b.to_vec();
+        self.back_solve(&mut x);
+        let r = self.relative_residual(&x, b);
+        (x, r)
+    }
+
     /// Solve `A x = b`, with the residual check and refinement of the module docs.
     pub fn solve(&self, b: &[f64]) -> Result<Vec<f64>, FluidError> {
         let mut x = b.to_vec();
         self.back_solve(&mut x);
         let mut res = self.relative_residual(&x, b);
         let mut steps = 0;
-        while !(res <= self.residual_tolerance) && steps < 3 && res.is_finite() {
+        while res > self.residual_tolerance && res.is_finite() && steps < 3 {
             let mut r = vec![0.0; b.len()];
             self.matrix.matvec(&x, &mut r);
             r.iter_mut().zip(b).for_each(|(ri, bi)| *ri = bi - *ri);

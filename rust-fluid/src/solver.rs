@@ -238,7 +238,8 @@ impl ChannelFlow {
         if self.pattern_symmetric.is_none() {
             let couple = self.settings.viscous_form == ViscousForm::Symmetric;
             let p = self.assembler.pattern(&self.constraints, couple);
-            let s = Symbolic::ldlt(&p)?;
+            let order = crate::ordering::saddle_point_order(&self.assembler, &self.constraints)?;
+            let s = Symbolic::ldlt(&p, Some(&order))?;
             self.pattern_symmetric = Some((p, s));
         }
         Ok(())
