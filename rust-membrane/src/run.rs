@@ -19,7 +19,8 @@
 //! state: pressure 0 from rest — the paper's zero initial pressure — or `ΔP_single` for a
 //! steady start), `membrane/` snapshots every `output.snapshots_every` steps and at the
 //! initial and final states, `fields/` via `FluidSolver::write_fields` every
-//! `output.fields_every` steps and at the end, `coupling_log.csv`, `summary.json`.
+//! `output.fields_every` steps and at the end (the trait's `dir` is the run directory; the
+//! fluid writes into its `fields/`), `coupling_log.csv`, `summary.json`.
 
 pub mod output;
 pub mod startup;
@@ -100,7 +101,11 @@ pub fn prepare_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError>
         for entry in entries.flatten() {
             let path = entry.path();
             let name = entry.file_name().to_string_lossy().into_owned();
-            if path.is_file() && prefix.map_or(true, |p| name.starts_with(p)) {
+            let ours = match prefix {
+                Some(p) => name.starts_with(p),
+                None => true,
+            };
+            if path.is_file() && ours {
                 remove_if_present(&path)?;
             }
         }
@@ -247,7 +252,6 @@ fn time_loop(
     let (membrane, mut x) = Membrane::from_capsule(capsule);
     let area0 = enclosed_area(&x);
     let snapshots = out_dir.join("membrane");
-    let fields = out_dir.join("fields");
     let mut series = CsvWriter::create(&out_dir.join("timeseries.csv"), TIMESERIES_HEADER)?;
     let mut log = CsvWriter::create(&out_dir.join("coupling_log.csv"), COUPLING_LOG_HEADER)?;
     let row = |step, t, dt, p, it, res, x: &[_]| TimeseriesRow {
@@ -271,7 +275,7 @@ fn time_loop(
     output::write_snapshot(&snapshots, 0, 0.0, &membrane, &x)?;
     if case.output.fields_every > 0 {
         fluid
-            .write_fields(&fields, 0, 0.0)
+            .write_fields(out_dir, 0, 0.0)
             .map_err(fluid_error("writing the initial fields"))?;
     }
 
@@ -340,7 +344,7 @@ fn time_loop(
         }
         if every(case.output.fields_every) {
             fluid
-                .write_fields(&fields, step, t)
+                .write_fields(out_dir, step, t)
                 .map_err(fluid_error("writing the fields"))?;
             last_fields = step;
         }
@@ -361,7 +365,7 @@ fn time_loop(
     }
     if case.output.fields_every > 0 && last_fields != step {
         fluid
-            .write_fields(&fields, step, t)
+            .write_fields(out_dir, step, t)
             .map_err(fluid_error("writing the final fields"))?;
     }
     Ok(())

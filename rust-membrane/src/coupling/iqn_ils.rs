@@ -94,7 +94,7 @@ fn filtered_qr(
     let mut r: Vec<Vec<f64>> = Vec::new();
     for (index, v) in columns.iter().enumerate() {
         let norm_v = v.norm();
-        if !(norm_v > 0.0) || !norm_v.is_finite() {
+        if norm_v == 0.0 || !norm_v.is_finite() {
             continue;
         }
         let mut w = (*v).clone();

@@ -90,7 +90,7 @@ impl FluidSolver for FakeFluid {
                 forces.len()
             )));
         }
-        if !(dt > 0.0) {
+        if dt.is_nan() || dt <= 0.0 {
             return Err(FluidError::Solve(format!("dt = {dt} is not positive")));
         }
         self.solves += 1;
@@ -125,8 +125,12 @@ impl FluidSolver for FakeFluid {
         Ok(self.params.single_phase_pressure)
     }
 
+    /// Writes `dir/fields/fake_NNNNNN.json` (`dir` is the run directory).
     fn write_fields(&mut self, dir: &Path, step: usize, t: f64) -> Result<(), FluidError> {
-        let path = dir.join(format!("fake_{step:06}.json"));
+        let fields = dir.join("fields");
+        std::fs::create_dir_all(&fields)
+            .map_err(|e| FluidError::Other(format!("{}: {e}", fields.display())))?;
+        let path = fields.join(format!("fake_{step:06}.json"));
         let p = &self.params;
         let text = format!(
             "{{\"t_s\": {t:e}, \"translation_m_per_s\": [{:e}, {:e}], \"mobility\": {:e}}}\n",

@@ -97,7 +97,8 @@ impl Summary {
         let Some(t_startup) = self.startup_excluded_until_s else {
             return;
         };
-        if t >= t_startup && self.peak_pressure_pa.map_or(true, |peak| p > peak) {
+        let higher = !matches!(self.peak_pressure_pa, Some(peak) if p <= peak);
+        if t >= t_startup && higher {
             self.peak_pressure_pa = Some(p);
             self.peak_time_s = Some(t);
             self.blocking_factor = self.single_phase_pressure_pa.map(|s| s / p);
