@@ -1,0 +1,128 @@
+"""The classification of study runs (studies/stability/runner.py) on synthetic summaries and
+time series whose class is known, the TOML writer of study cases, and the run-length rule of the
+stability study. (The runs themselves are in docs/STUDIES.md.)
+
+    /usr/bin/python3 -m pytest studies/tests
+"""
+
+import math
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+STUDIES = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(STUDIES / "stability"))
+import runner  # noqa: E402
+import stability  # noqa: E402
+
+BASE = STUDIES.parent / "cases" / "studies" / "fig3_coarse_study.toml"
+
+# Error texts as `capsule run` writes them (copied from real runs of the stability study).
+OUTSIDE_WALL = ("step 7 from t = 6.000000e-2 s failed after 5 attempts: dt = 1.000e-2 s: "
+                "iterate 1 put a point outside the fluid at (1.219807e-3, -1.800224e-6) m "
+                "(residuals [])")
+OUTSIDE_OUTLET = ("step 1923 from t = 1.922000e0 s failed after 5 attempts: dt = 1.000e-3 s: "
+                  "iterate 1 put a point outside the fluid at (4.501088e-3, 0.000000e0) m")
+DIVERGED = ("the coupling diverged in step 3 (t = 2e-3 s, dt = 1.000e-3 s): a membrane point "
+            "moved 4.1e-4 m in one step, more than half the capsule's extent (3.5e-4 m)")
+NONFINITE = "non-finite velocity in step 12 (t = 1.2e-2 s)"
+RETRIES = ("step 4 from t = 3e-3 s failed after 3 attempts: dt = 1.000e-3 s: iterate 2 moved "
+           "a point 4e-4 m, more than half the capsule (residuals [1e-1]); dt = 5.000e-4 s: "
+           "non-finite velocity at iteration 3 (residuals []); dt = 2.500e-4 s: not converged "
+           "(residuals [1e-1, 5e-2])")
+VALIDATION = ("capsule: case.toml:34:1: `capsule.centre_x` = 7.5e-4: expected a capsule clear "
+              "of the wall at t = 0")
+
+
+def summary(complete=True, error=None, rejected=0, peak=0.35):
+    return {"complete": complete, "error": error, "rejected_steps": rejected,
+            "peak_pressure_pa": peak, "single_phase_pressure_pa": 0.25}
+
+
+@pytest.mark.parametrize("text, kind", [
+    (OUTSIDE_WALL, "point outside (wall/axis) (after 5 attempts)"),
+    (OUTSIDE_OUTLET, "point outside (outlet) (after 5 attempts)"),
+    (DIVERGED, "coupling diverged"),
+    (NONFINITE, "non-finite"),
+    (RETRIES, "not converged (after 3 attempts)"),  # named by the last, smallest-dt attempt
+    ("something else", "other"),
+])
+def test_failure_kind_named_from_the_error_text(text, kind):
+    assert runner.failure_kind(text) == kind
+
+
+def test_complete_runs_converged_or_recovered():
+    assert runner.classify(0, summary(), "", False, None) == ("converged", "")
+    assert runner.classify(0, summary(rejected=3), "", False, None) == ("recovered", "")
+
+
+def test_failed_run_named():
+    assert runner.classify(2, summary(False, DIVERGED), "", False, None) == \
+        ("failed", "coupling diverged")
+
+
+def test_validation_error_is_rejected_with_the_key():
+    assert runner.classify(2, None, VALIDATION, False, None) == \
+        ("rejected", "case rejected: capsule.centre_x")
+
+
+def test_no_summary_without_validation_message_is_a_failure():
+    cls, why = runner.classify(101, None, "thread 'main' panicked at ...", False, None)
+    assert cls == "failed" and "exit 101" in why and "panicked" in why
+
+
+def test_timeout_is_its_own_class():
+    assert runner.classify(None, None, "", True, None)[0] == "timeout"
+
+
+def test_nan_in_a_complete_run_is_a_silent_nan():
+    assert runner.classify(0, summary(), "", False, ("12", "inlet_pressure_pa"))[0] == \
+        "silent-nan"
+    assert runner.classify(0, summary(peak=math.nan), "", False, None)[0] == "silent-nan"
+
+
+def test_nan_written_before_an_unrelated_error_is_a_silent_nan():
+    # A NaN in the time series that the error does not name: the NaN went unnoticed.
+    cls, _ = runner.classify(2, summary(False, OUTSIDE_WALL), "", False, ("5", "area_m2"))
+    assert cls == "silent-nan"
+    # ... but a run that stopped *because* of the non-finite value is a named failure.
+    assert runner.classify(2, summary(False, NONFINITE), "", False, ("5", "area_m2")) == \
+        ("failed", "non-finite")
+
+
+def test_incomplete_without_error_is_flagged():
+    assert runner.classify(2, summary(False, None), "", False, None)[0] == "silent-nan"
+
+
+def test_nonfinite_in_timeseries_finds_the_first(tmp_path):
+    p = tmp_path / "timeseries.csv"
+    p.write_text("step,t_s,inlet_pressure_pa\n1,1e-3,0.25\n2,2e-3,NaN\n3,3e-3,inf\n")
+    assert runner.nonfinite_in_timeseries(p) == ("2", "inlet_pressure_pa")
+    p.write_text("step,t_s,inlet_pressure_pa\n1,1e-3,0.25\n")
+    assert runner.nonfinite_in_timeseries(p) is None
+
+
+def test_dump_toml_round_trips_a_case():
+    base = runner.load_case(BASE)
+    case = runner.make_case(base, {"time.dt": 1e-5, "coupling.scheme": "explicit",
+                                   "capsule.area_correction": True, "mesh.nx": 162}, "x")
+    back = tomllib.loads(runner.dump_toml(case))
+    assert back == case
+    assert back["time"]["dt"] == 1e-5 and back["mesh"]["nx"] == 162
+    assert base["time"]["dt"] == 1e-3  # the base is not modified
+
+
+def test_set_dotted_refuses_a_scalar_as_table():
+    with pytest.raises(ValueError, match="name"):
+        runner.set_dotted({"name": "x"}, "name.sub", 1)
+
+
+def test_run_end_rule():
+    base = runner.load_case(BASE)
+    assert stability.run_end(base, {"time.dt": 1e-3}) == pytest.approx(0.1)
+    assert stability.run_end(base, {"time.dt": 1e-2}) == pytest.approx(0.5)
+    assert stability.run_end(base, {"time.dt": 1e-5}) == pytest.approx(1e-3)
+    # Re = 50: V̄ = 0.05 m/s, a quarter of the transit L/V̄ = 0.09 s
+    assert stability.run_end(base, {"flow.reynolds": 50.0}) == pytest.approx(0.0225)
