@@ -2,6 +2,7 @@
 //! `main.rs` only parses, calls [`Cli::execute`] and reports an error.
 
 pub mod check;
+pub mod cross_check;
 pub mod mesh;
 pub mod run;
 pub mod sweep;
@@ -25,6 +26,8 @@ pub enum Command {
     Mesh(mesh::MeshArgs),
     /// Run a case with a fluid solver.
     Run(run::RunArgs),
+    /// Run a case with both fluids and compare them quantity by quantity.
+    CrossCheck(cross_check::CrossCheckArgs),
     /// Run a parameter sweep (each case an independent `capsule run`).
     Sweep(sweep::SweepArgs),
 }
@@ -36,6 +39,7 @@ impl Cli {
             Command::Mesh(args) => mesh::execute(args),
             Command::Run(args) => run::execute(args),
             Command::Sweep(args) => sweep::execute(args),
+            Command::CrossCheck(args) => cross_check::execute(args),
         }
     }
 }

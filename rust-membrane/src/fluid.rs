@@ -8,6 +8,7 @@
 
 pub mod fake;
 pub mod rust_fem;
+pub mod server_process;
 pub mod zmq_client;
 
 use nalgebra::Vector2;

@@ -4,5 +4,6 @@
 pub mod fluid;
 pub mod membrane;
 pub mod coupling;
+pub mod cross_check;
 pub mod run;
 pub mod sweep;
