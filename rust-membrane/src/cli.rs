@@ -4,6 +4,7 @@
 pub mod check;
 pub mod cross_check;
 pub mod mesh;
+pub mod replay;
 pub mod run;
 pub mod sweep;
 
@@ -28,6 +29,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Run a case with both fluids and compare them quantity by quantity.
     CrossCheck(cross_check::CrossCheckArgs),
+    /// Re-run the membrane side of a recorded run against its recording.
+    Replay(replay::ReplayArgs),
     /// Run a parameter sweep (each case an independent `capsule run`).
     Sweep(sweep::SweepArgs),
 }
@@ -38,6 +41,7 @@ impl Cli {
             Command::Check(args) => check::execute(args),
             Command::Mesh(args) => mesh::execute(args),
             Command::Run(args) => run::execute(args),
+            Command::Replay(args) => replay::execute(args),
             Command::Sweep(args) => sweep::execute(args),
             Command::CrossCheck(args) => cross_check::execute(args),
         }

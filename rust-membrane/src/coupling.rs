@@ -40,6 +40,7 @@
 
 pub mod iqn_ils;
 pub mod relaxation;
+pub mod state;
 
 use crate::fluid::{FluidError, FluidSolver};
 use capsule_case::case::{Coupling, CouplingScheme};
@@ -63,6 +64,10 @@ pub trait Accelerator {
     fn accept_step(&mut self);
     /// Forget everything learnt from earlier steps (their dt differs from the next one's).
     fn forget_history(&mut self);
+    /// What it carries from one step to the next (for checkpoints; called between steps).
+    fn state(&self) -> state::AcceleratorState;
+    /// Take up a state saved by [`Accelerator::state`] of the same scheme.
+    fn set_state(&mut self, state: &state::AcceleratorState) -> Result<(), String>;
 }
 
 /// The converged result of one step (not yet committed in the fluid).

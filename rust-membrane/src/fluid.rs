@@ -66,4 +66,31 @@ pub trait FluidSolver {
 
     /// Write the committed fields (u, p) at time `t` into the run directory.
     fn write_fields(&mut self, dir: &Path, step: usize, t: f64) -> Result<(), FluidError>;
+
+    /// Save the committed state (the solution, the previous one for BDF2, the step size that
+    /// led to it, the time) as files in the directory `dir` (created if needed), such that
+    /// [`FluidSolver::restore`] on a fluid of the same case continues bit for bit. Called
+    /// between steps only (no trial pending). A fluid that cannot says so.
+    fn checkpoint(&mut self, dir: &Path) -> Result<(), FluidError> {
+        Err(FluidError::Other(format!(
+            "the fluid `{}` cannot write a checkpoint (to {})",
+            self.name(),
+            dir.display()
+        )))
+    }
+
+    /// Make the state saved by [`FluidSolver::checkpoint`] in `dir` the committed state (any
+    /// trial is dropped). Called after [`FluidSolver::initialise`].
+    fn restore(&mut self, dir: &Path) -> Result<(), FluidError> {
+        Err(FluidError::Other(format!(
+            "the fluid `{}` cannot restore a checkpoint (from {})",
+            self.name(),
+            dir.display()
+        )))
+    }
+}
+
+/// `dir` created if missing, with the error naming it.
+pub(crate) fn create_dir(dir: &Path) -> Result<(), FluidError> {
+    std::fs::create_dir_all(dir).map_err(|e| FluidError::Other(format!("{}: {e}", dir.display())))
 }

@@ -22,6 +22,7 @@
 //! `output.fields_every` steps and at the end (the trait's `dir` is the run directory; the
 //! fluid writes into its `fields/`), `coupling_log.csv`, `summary.json`.
 
+pub mod checkpoint;
 pub mod output;
 pub mod startup;
 pub mod summary;
@@ -33,6 +34,7 @@ use crate::membrane::{
     MembraneError,
 };
 use capsule_case::case::{Case, InitialFlow};
+use nalgebra::Vector2;
 use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -67,6 +69,16 @@ pub enum RunError {
         dir.display()
     )]
     FinishedRunExists { dir: PathBuf },
+    #[error(
+        "{}: no checkpoint to restart from (no checkpoint/run.json; a run writes one every \
+         output.checkpoint_every steps, and 0 means never)",
+        dir.display()
+    )]
+    NoCheckpoint { dir: PathBuf },
+    #[error("{}: the checkpoint is of {what}", dir.display())]
+    CheckpointMismatch { dir: PathBuf, what: String },
+    #[error("{}: not a usable checkpoint: {reason}", path.display())]
+    BadCheckpoint { path: PathBuf, reason: String },
     #[error(
         "{}: has a summary.json that is not a capsule run summary ({reason}); pass --force \
          to overwrite it, or --out to choose another directory",
@@ -155,6 +167,35 @@ fn remove_if_present(path: &Path) -> Result<(), RunError> {
     }
 }
 
+/// How a run is started and when it stops.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// A status line on stderr.
+    pub progress: bool,
+    /// Continue from the last checkpoint in the run directory instead of starting at t = 0.
+    pub restart: bool,
+    /// Stop (summary `complete: false`) once this many steps are accepted, as a run killed
+    /// right after that step's outputs would (tests of the restart; hidden CLI flag).
+    pub stop_after: Option<usize>,
+    /// `checkpoint::case_hash` of the case file's text, stored in checkpoints.
+    pub case_hash: String,
+}
+
+impl RunOptions {
+    /// Options of a fresh run; the case hash is that of the file `case.source` (or, if it
+    /// cannot be read, of the resolved case as JSON).
+    pub fn new(case: &Case, progress: bool) -> Self {
+        let text = std::fs::read_to_string(&case.source)
+            .unwrap_or_else(|_| serde_json::to_string(case).unwrap_or_default());
+        RunOptions {
+            progress,
+            restart: false,
+            stop_after: None,
+            case_hash: checkpoint::case_hash(&text),
+        }
+    }
+}
+
 /// Run `case` with `fluid`, writing into `out_dir` (created if needed; see
 /// [`prepare_run_dir`] for what to do with an old one first). `progress` prints a status line
 /// on stderr. On an error the summary is written with `complete: false` and the message.
@@ -164,7 +205,28 @@ pub fn run_case(
     out_dir: &Path,
     progress: bool,
 ) -> Result<Summary, RunError> {
+    run_case_with(case, fluid, out_dir, &RunOptions::new(case, progress))
+}
+
+/// How the time loop ended.
+enum Ending {
+    Complete,
+    Stopped(usize),
+}
+
+/// [`run_case`] with a restart from the run directory's checkpoint and/or a stop.
+pub fn run_case_with(
+    case: &Case,
+    fluid: &mut dyn FluidSolver,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<Summary, RunError> {
     let clock = Instant::now();
+    let resume = if options.restart {
+        Some(checked_checkpoint(case, fluid, out_dir, options)?)
+    } else {
+        None
+    };
     for d in [
         out_dir.to_path_buf(),
         out_dir.join("membrane"),
@@ -172,16 +234,30 @@ pub fn run_case(
     ] {
         std::fs::create_dir_all(&d).map_err(io_error(&d))?;
     }
-    let mut summary = Summary::new(case, fluid.name());
+    let mut summary = match &resume {
+        Some((ck, _)) => Summary {
+            complete: false,
+            error: None,
+            ..ck.summary.clone()
+        },
+        None => Summary::new(case, fluid.name()),
+    };
+    let wall_before = summary.wall_time_s;
     summary.write(out_dir)?;
-    let result = time_loop(case, fluid, out_dir, progress, &mut summary, clock);
-    if progress {
+    let timing = Timing { clock, wall_before };
+    let result = time_loop(case, fluid, out_dir, options, &mut summary, timing, resume);
+    if options.progress {
         eprintln!();
     }
-    summary.wall_time_s = clock.elapsed().as_secs_f64();
+    summary.wall_time_s = timing.wall();
     match result {
-        Ok(()) => {
+        Ok(Ending::Complete) => {
             summary.complete = true;
+            summary.write(out_dir)?;
+            Ok(summary)
+        }
+        Ok(Ending::Stopped(step)) => {
+            summary.error = Some(format!("stopped after step {step} (--stop-after)"));
             summary.write(out_dir)?;
             Ok(summary)
         }
@@ -194,6 +270,62 @@ pub fn run_case(
     }
 }
 
+/// The last checkpoint of `out_dir`, refused if it belongs to another case or fluid.
+fn checked_checkpoint(
+    case: &Case,
+    fluid: &dyn FluidSolver,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<(checkpoint::RunCheckpoint, PathBuf), RunError> {
+    let (ck, dir) = checkpoint::read(out_dir)?;
+    let mismatch = |what: String| RunError::CheckpointMismatch {
+        dir: dir.clone(),
+        what,
+    };
+    if ck.case_hash != options.case_hash || ck.case != case.name {
+        return Err(mismatch(format!(
+            "another case: it was written by a run of case `{}` (case text hash {}), this \
+             is `{}` from {} (hash {})",
+            ck.case,
+            ck.case_hash,
+            case.name,
+            case.source.display(),
+            options.case_hash
+        )));
+    }
+    if ck.fluid != fluid.name() {
+        return Err(mismatch(format!(
+            "another fluid: it was written with `{}`, this run uses `{}`",
+            ck.fluid,
+            fluid.name()
+        )));
+    }
+    let finished = std::fs::read_to_string(out_dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|v| v["complete"] == serde_json::Value::Bool(true));
+    if finished {
+        return Err(mismatch(format!(
+            "a finished run ({} says complete: true): nothing to restart",
+            out_dir.join("summary.json").display()
+        )));
+    }
+    Ok((ck, dir))
+}
+
+/// Wall time of the run, a restarted one's earlier part included.
+#[derive(Clone, Copy)]
+struct Timing {
+    clock: Instant,
+    wall_before: f64,
+}
+
+impl Timing {
+    fn wall(&self) -> f64 {
+        self.wall_before + self.clock.elapsed().as_secs_f64()
+    }
+}
+
 fn fluid_error(context: &str) -> impl FnOnce(FluidError) -> RunError + '_ {
     move |source| RunError::Fluid {
         context: context.to_string(),
@@ -201,14 +333,50 @@ fn fluid_error(context: &str) -> impl FnOnce(FluidError) -> RunError + '_ {
     }
 }
 
-fn time_loop(
+/// The time loop's state between steps.
+struct LoopState {
+    membrane: Membrane,
+    x: Vec<Vector2<f64>>,
+    area0: f64,
+    t: f64,
+    step: usize,
+    last_snapshot: usize,
+    last_fields: usize,
+    coupler: Coupler,
+    series: CsvWriter,
+    log: CsvWriter,
+}
+
+fn series_row(
+    membrane: &Membrane,
+    x: &[Vector2<f64>],
+    (step, t, dt, p): (usize, f64, f64, f64),
+    iterations: usize,
+    residual: f64,
+) -> TimeseriesRow {
+    TimeseriesRow {
+        step,
+        t,
+        dt,
+        inlet_pressure: p,
+        area: enclosed_area(x),
+        perimeter: perimeter(x),
+        front_x: front_x(x),
+        rear_x: rear_x(x),
+        max_tension: max_tension(membrane, x),
+        coupling_iterations: iterations,
+        residual,
+    }
+}
+
+/// A fresh run: the single-phase pressure, the start-up probe, the initial state and its
+/// outputs. `None` for a single-phase case (no capsule: nothing to march).
+fn start_fresh(
     case: &Case,
     fluid: &mut dyn FluidSolver,
     out_dir: &Path,
-    progress: bool,
     summary: &mut Summary,
-    clock: Instant,
-) -> Result<(), RunError> {
+) -> Result<Option<LoopState>, RunError> {
     let single = fluid
         .single_phase_pressure()
         .map_err(fluid_error("steady single-phase solve"))?;
@@ -216,7 +384,7 @@ fn time_loop(
     summary.write(out_dir)?;
     let Some(capsule) = &case.capsule else {
         summary.startup_rule = "single-phase case: one steady solve".into();
-        return Ok(());
+        return Ok(None);
     };
     let (dt, end) = (case.time.dt, case.time.end);
 
@@ -229,7 +397,7 @@ fn time_loop(
             let probe = startup::probe_startup(fluid, dt, end, single)
                 .map_err(fluid_error("single-phase start-up probe"))?;
             summary.startup_probe_solves = probe.solves;
-            summary.startup_excluded_until_s = Some(probe.settled_at.unwrap_or(f64::INFINITY));
+            summary.startup_excluded_until_s = probe.settled_at;
             summary.startup_rule = format!(
                 "first t from which the single-phase flow started from rest with the same dt \
                  stays within {} % of the steady single-phase pressure{}",
@@ -240,50 +408,138 @@ fn time_loop(
                     ""
                 }
             );
-            if probe.settled_at.is_none() {
-                summary.startup_excluded_until_s = None;
-            }
         }
     }
     fluid
         .initialise()
         .map_err(fluid_error("initialising the fluid"))?;
 
-    let (membrane, mut x) = Membrane::from_capsule(capsule);
+    let (membrane, x) = Membrane::from_capsule(capsule);
     let area0 = enclosed_area(&x);
-    let snapshots = out_dir.join("membrane");
     let mut series = CsvWriter::create(&out_dir.join("timeseries.csv"), TIMESERIES_HEADER)?;
-    let mut log = CsvWriter::create(&out_dir.join("coupling_log.csv"), COUPLING_LOG_HEADER)?;
-    let row = |step, t, dt, p, it, res, x: &[_]| TimeseriesRow {
-        step,
-        t,
-        dt,
-        inlet_pressure: p,
-        area: enclosed_area(x),
-        perimeter: perimeter(x),
-        front_x: front_x(x),
-        rear_x: rear_x(x),
-        max_tension: max_tension(&membrane, x),
-        coupling_iterations: it,
-        residual: res,
-    };
+    let log = CsvWriter::create(&out_dir.join("coupling_log.csv"), COUPLING_LOG_HEADER)?;
     let p0 = match case.flow.initial {
         InitialFlow::Rest => 0.0,
         InitialFlow::Steady => single,
     };
-    series.row(&row(0, 0.0, 0.0, p0, 0, 0.0, &x).csv())?;
-    output::write_snapshot(&snapshots, 0, 0.0, &membrane, &x)?;
+    series.row(&series_row(&membrane, &x, (0, 0.0, 0.0, p0), 0, 0.0).csv())?;
+    output::write_snapshot(&out_dir.join("membrane"), 0, 0.0, &membrane, &x)?;
     if case.output.fields_every > 0 {
         fluid
             .write_fields(out_dir, 0, 0.0)
             .map_err(fluid_error("writing the initial fields"))?;
     }
+    Ok(Some(LoopState {
+        membrane,
+        x,
+        area0,
+        t: 0.0,
+        step: 0,
+        last_snapshot: 0,
+        last_fields: 0,
+        coupler: Coupler::new(case.coupling),
+        series,
+        log,
+    }))
+}
 
+/// A restarted run: the loop's state and the fluid's from the checkpoint; the output files
+/// cut back to the checkpoint's step.
+fn resume(
+    case: &Case,
+    fluid: &mut dyn FluidSolver,
+    out_dir: &Path,
+    (ck, dir): (checkpoint::RunCheckpoint, PathBuf),
+) -> Result<LoopState, RunError> {
+    let bad = |reason: String| RunError::BadCheckpoint {
+        path: dir.join(checkpoint::STATE_FILE),
+        reason,
+    };
+    let capsule = case
+        .capsule
+        .as_ref()
+        .ok_or_else(|| bad("the case has no capsule".into()))?;
+    let params = crate::membrane::MembraneParams::from_capsule(capsule);
+    let membrane = Membrane::new(ck.rest_lengths_m.clone(), params)
+        .map_err(|e| bad(format!("rest lengths: {e}")))?;
+    if membrane.points() != ck.positions_m.len() {
+        return Err(bad(format!(
+            "{} positions for {} rest lengths",
+            ck.positions_m.len(),
+            ck.rest_lengths_m.len()
+        )));
+    }
     let mut coupler = Coupler::new(case.coupling);
-    let (mut t, mut step) = (0.0f64, 0usize);
-    let (mut last_snapshot, mut last_fields) = (0usize, 0usize);
+    coupler.restore(&ck.coupler).map_err(bad)?;
+    fluid
+        .initialise()
+        .map_err(fluid_error("initialising the fluid before the restore"))?;
+    fluid
+        .restore(&dir.join(checkpoint::FLUID_DIR))
+        .map_err(fluid_error("restoring the fluid's checkpoint"))?;
+
+    let (series_path, log_path) = (
+        out_dir.join("timeseries.csv"),
+        out_dir.join("coupling_log.csv"),
+    );
+    checkpoint::truncate_csv(&series_path, ck.step)?;
+    checkpoint::truncate_csv(&log_path, ck.step)?;
+    checkpoint::remove_files_after(&out_dir.join("membrane"), "membrane_", ck.step)?;
+    checkpoint::remove_files_after(&out_dir.join("fields"), "fluid_", ck.step)?;
+    Ok(LoopState {
+        membrane,
+        x: ck
+            .positions_m
+            .iter()
+            .map(|p| Vector2::new(p[0], p[1]))
+            .collect(),
+        area0: ck.area0_m2,
+        t: ck.t_s,
+        step: ck.step,
+        last_snapshot: ck.last_snapshot,
+        last_fields: ck.last_fields,
+        coupler,
+        series: CsvWriter::append(&series_path)?,
+        log: CsvWriter::append(&log_path)?,
+    })
+}
+
+fn time_loop(
+    case: &Case,
+    fluid: &mut dyn FluidSolver,
+    out_dir: &Path,
+    options: &RunOptions,
+    summary: &mut Summary,
+    timing: Timing,
+    restart: Option<(checkpoint::RunCheckpoint, PathBuf)>,
+) -> Result<Ending, RunError> {
+    let state = match restart {
+        Some(ck) => resume(case, fluid, out_dir, ck)?,
+        None => match start_fresh(case, fluid, out_dir, summary)? {
+            Some(state) => state,
+            None => return Ok(Ending::Complete),
+        },
+    };
+    let LoopState {
+        membrane,
+        mut x,
+        area0,
+        mut t,
+        mut step,
+        mut last_snapshot,
+        mut last_fields,
+        mut coupler,
+        mut series,
+        mut log,
+    } = state;
+    let area_correction = case.capsule.as_ref().is_some_and(|c| c.area_correction);
+    let (dt, end) = (case.time.dt, case.time.end);
+    let snapshots = out_dir.join("membrane");
     let mut last_print = Instant::now();
     while t < end - 1e-9 * dt {
+        if options.stop_after.is_some_and(|s| step >= s) {
+            return Ok(Ending::Stopped(step));
+        }
         let dt_step = next_step_size(t, dt, end);
         let report = coupler.advance(fluid, &membrane, &x, dt_step, step + 1, t)?;
         step += 1;
@@ -295,7 +551,7 @@ fn time_loop(
                     k + 1
                 ))?;
             }
-            if progress {
+            if options.progress {
                 eprintln!(
                     "\nstep {step} (t = {t:.6} s): dt = {:.3e} s rejected ({}), retrying with dt/2",
                     failed.dt, failed.failure
@@ -315,7 +571,7 @@ fn time_loop(
         summary.rejected_steps += report.rejected.len();
         t = snap_to_grid(t + report.dt, dt, end);
         x = report.outcome.positions;
-        if capsule.area_correction {
+        if area_correction {
             x = try_correct_area(&x, area0).map_err(|source| RunError::Membrane {
                 step,
                 t,
@@ -323,17 +579,10 @@ fn time_loop(
             })?;
         }
         let p = report.outcome.inlet_pressure;
-        let r = row(
-            step,
-            t,
-            report.dt,
-            p,
-            report.outcome.iterations,
-            report.outcome.residual,
-            &x,
-        );
+        let (iterations, residual) = (report.outcome.iterations, report.outcome.residual);
+        let r = series_row(&membrane, &x, (step, t, report.dt, p), iterations, residual);
         series.row(&r.csv())?;
-        summary.record_step(report.outcome.iterations, t);
+        summary.record_step(iterations, t);
         summary.record_pressure(t, p);
         summary.area_drift.record(r.area, area0);
 
@@ -348,15 +597,34 @@ fn time_loop(
                 .map_err(fluid_error("writing the fields"))?;
             last_fields = step;
         }
+        if every(case.output.checkpoint_every) {
+            summary.wall_time_s = timing.wall();
+            let state = checkpoint::RunCheckpoint {
+                format: checkpoint::FORMAT,
+                case: case.name.clone(),
+                case_hash: options.case_hash.clone(),
+                fluid: fluid.name(),
+                step,
+                t_s: t,
+                dt_s: dt,
+                positions_m: x.iter().map(|p| [p.x, p.y]).collect(),
+                rest_lengths_m: membrane.rest_lengths.clone(),
+                area0_m2: area0,
+                last_snapshot,
+                last_fields,
+                coupler: coupler.state(),
+                summary: summary.clone(),
+            };
+            checkpoint::write(out_dir, &state, fluid)?;
+        }
         if every(100) {
-            summary.wall_time_s = clock.elapsed().as_secs_f64();
+            summary.wall_time_s = timing.wall();
             summary.write(out_dir)?;
         }
-        if progress && last_print.elapsed().as_secs_f64() > 0.2 {
+        if options.progress && last_print.elapsed().as_secs_f64() > 0.2 {
             last_print = Instant::now();
             eprint!(
-                "\rstep {step:>7}  t = {t:.5} s  ΔP = {p:.6} Pa  iterations {:>3}  residual {:.1e}   ",
-                report.outcome.iterations, report.outcome.residual
+                "\rstep {step:>7}  t = {t:.5} s  ΔP = {p:.6} Pa  iterations {iterations:>3}  residual {residual:.1e}   "
             );
         }
     }
@@ -368,7 +636,7 @@ fn time_loop(
             .write_fields(out_dir, step, t)
             .map_err(fluid_error("writing the final fields"))?;
     }
-    Ok(())
+    Ok(Ending::Complete)
 }
 
 /// The step that reaches the next grid point `k·dt` after `t` (or `end`).

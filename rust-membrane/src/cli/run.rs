@@ -6,6 +6,12 @@
 //!   starts it and passes `--endpoint`, `--fluid-pid`, `--fluid-log`; the mesh the server
 //!   reads is `--mesh-dir`, by default `OUT/mesh`, where `launch` writes it).
 //!
+//! - `--restart RUN_DIR`: continue the run in RUN_DIR from its last checkpoint
+//!   (`run::checkpoint`); a checkpoint of another case (hash of the case text) or fluid, or
+//!   none at all, is an error (exit 2).
+//! - `--record FILE`: every exchange with the fluid to FILE (`capsule replay FILE`); the
+//!   Rust fluid is wrapped in `zmq_client::Recording` for this.
+//!
 //! A directory holding a finished run is refused unless `--force`; an unfinished one is
 //! replaced (both say so on stderr). Errors exit 2 via `main`, after `summary.json` has been
 //! written with `complete: false` and the message.
@@ -13,9 +19,12 @@
 use anyhow::Context;
 use capsule_case::case::Case;
 use capsule_membrane::fluid::rust_fem::RustFem;
-use capsule_membrane::fluid::zmq_client::{ClientOptions, Pid, ZmqFluid};
+use capsule_membrane::fluid::zmq_client::{ClientOptions, Pid, Recording, ZmqFluid};
 use capsule_membrane::fluid::FluidSolver;
-use capsule_membrane::run::{inspect_run_dir, prepare_run_dir, run_case, PreviousRun, Summary};
+use capsule_membrane::run::checkpoint::case_hash;
+use capsule_membrane::run::{
+    inspect_run_dir, prepare_run_dir, run_case_with, PreviousRun, RunOptions, Summary,
+};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -51,9 +60,16 @@ pub struct RunArgs {
     /// Longest wait for one reply of the fluid server, in seconds.
     #[arg(long, default_value_t = 600.0)]
     pub fluid_timeout: f64,
-    /// Record every message exchanged with the fluid server to this file.
+    /// Record every exchange with the fluid (the server's messages, or the Rust fluid's
+    /// calls in the same format) to this file, for `capsule replay FILE`.
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Continue the run in RUN_DIR from its last checkpoint (`output.checkpoint_every`).
+    #[arg(long, value_name = "RUN_DIR")]
+    pub restart: Option<PathBuf>,
+    /// Stop after this many accepted steps, as if killed (tests of --restart).
+    #[arg(long, hide = true)]
+    pub stop_after: Option<usize>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,16 +95,48 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<()> {
         );
     }
     let case = Case::from_file(&args.case)?;
-    let dir = args.out.clone().unwrap_or_else(|| case.output.dir.clone());
+    let text = std::fs::read_to_string(&args.case)
+        .with_context(|| format!("{}: reading the case", args.case.display()))?;
+    let dir = match (&args.restart, &args.out) {
+        (Some(run_dir), Some(out)) if run_dir != out => anyhow::bail!(
+            "--restart {} and --out {}: a restart continues in its own run directory",
+            run_dir.display(),
+            out.display()
+        ),
+        (Some(run_dir), _) => run_dir.clone(),
+        (None, out) => out.clone().unwrap_or_else(|| case.output.dir.clone()),
+    };
+    if args.restart.is_some() && args.record.is_some() {
+        anyhow::bail!(
+            "--record with --restart: a recording replays a whole run from t = 0 \
+             (record the original run instead)"
+        );
+    }
+    let options = RunOptions {
+        progress: !args.quiet,
+        restart: args.restart.is_some(),
+        stop_after: args.stop_after,
+        case_hash: case_hash(&text),
+    };
     // Refuse a finished run before any set-up; clean the directory only once the fluid is up.
-    inspect_run_dir(&dir, args.force)?;
-    let progress = !args.quiet;
+    // A restart keeps the directory (its checkpoint is checked when the run starts).
+    if !options.restart {
+        inspect_run_dir(&dir, args.force)?;
+    }
     let summary = match kind {
         FluidKind::Rust => {
-            let mut fluid = RustFem::new(&case)
+            let fluid = RustFem::new(&case)
                 .map_err(anyhow::Error::from)
                 .with_context(|| format!("{}: building the rust fluid", args.case.display()))?;
-            run(&case, &mut fluid, &dir, args.force, progress)?
+            match &args.record {
+                Some(path) => {
+                    let mut fluid = Recording::create(fluid, path, &args.case)
+                        .map_err(anyhow::Error::from)
+                        .with_context(|| format!("--record {}", path.display()))?;
+                    run(&case, &mut fluid, &dir, args.force, &options)?
+                }
+                None => run(&case, &mut { fluid }, &dir, args.force, &options)?,
+            }
         }
         FluidKind::Fenicsx => {
             let endpoint = args.endpoint.as_deref().with_context(|| {
@@ -96,16 +144,16 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<()> {
                  (./launch CASE starts one and passes it)"
             })?;
             let mesh_dir = args.mesh_dir.clone().unwrap_or_else(|| dir.join("mesh"));
-            let options = ClientOptions {
+            let client = ClientOptions {
                 timeout: Duration::from_secs_f64(args.fluid_timeout),
                 liveness: args.fluid_pid.map(|p| Box::new(Pid(p)) as _),
                 record: args.record.clone(),
             };
             let context = fenicsx_context(endpoint, args.fluid_log.as_deref());
-            let mut fluid = ZmqFluid::connect_with(endpoint, &args.case, &mesh_dir, options)
+            let mut fluid = ZmqFluid::connect_with(endpoint, &args.case, &mesh_dir, client)
                 .map_err(anyhow::Error::from)
                 .with_context(|| context.clone())?;
-            let summary = run(&case, &mut fluid, &dir, args.force, progress)
+            let summary = run(&case, &mut fluid, &dir, args.force, &options)
                 .with_context(|| context.clone())?;
             fluid.shutdown().context("shutting the fluid server down")?;
             summary
@@ -121,14 +169,18 @@ fn fenicsx_context(endpoint: &str, log: Option<&Path>) -> String {
     }
 }
 
-/// Clean the run directory (saying what was replaced) and run the case.
-fn run(
+/// Clean the run directory (saying what was replaced; not for a restart) and run the case.
+pub(crate) fn run(
     case: &Case,
     fluid: &mut dyn FluidSolver,
     dir: &Path,
     force: bool,
-    progress: bool,
+    options: &RunOptions,
 ) -> anyhow::Result<Summary> {
+    if options.restart {
+        return run_case_with(case, fluid, dir, options)
+            .with_context(|| format!("restart of {} in {}", case.source.display(), dir.display()));
+    }
     match prepare_run_dir(dir, force)? {
         PreviousRun::None => {}
         PreviousRun::Incomplete => eprintln!(
@@ -140,7 +192,7 @@ fn run(
             dir.display()
         ),
     }
-    run_case(case, fluid, dir, progress).with_context(|| {
+    run_case_with(case, fluid, dir, options).with_context(|| {
         format!(
             "run of {} stopped; what was written is in {} (summary.json: complete: false)",
             case.source.display(),
@@ -149,16 +201,21 @@ fn run(
     })
 }
 
-fn report(summary: &Summary, dir: &Path) -> anyhow::Result<()> {
+pub(crate) fn report(summary: &Summary, dir: &Path) -> anyhow::Result<()> {
     let num = |v: Option<f64>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.6} {unit}"));
-    let mut text = format!(
-        "{}: {} steps ({} rejected), {:.2} coupling iterations per step, {:.1} s\n",
-        summary.case,
-        summary.steps,
-        summary.rejected_steps,
-        summary.mean_coupling_iterations.unwrap_or(0.0),
-        summary.wall_time_s
-    );
+    let stopped = match (&summary.error, summary.complete) {
+        (Some(why), false) => format!("  not finished: {why}\n"),
+        _ => String::new(),
+    };
+    let mut text = stopped
+        + &format!(
+            "{}: {} steps ({} rejected), {:.2} coupling iterations per step, {:.1} s\n",
+            summary.case,
+            summary.steps,
+            summary.rejected_steps,
+            summary.mean_coupling_iterations.unwrap_or(0.0),
+            summary.wall_time_s
+        );
     text += &format!(
         "  single-phase ΔP {}, peak ΔP {} at t = {}, blocking factor {}\n",
         num(summary.single_phase_pressure_pa, "Pa"),

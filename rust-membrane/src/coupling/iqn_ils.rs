@@ -21,6 +21,7 @@
 //! the relaxation `Xᵏ⁺¹ = Xᵏ + ω rᵏ`. With columns reused from earlier steps, the first
 //! iteration of a step is already a quasi-Newton update: that is where reuse pays.
 
+use super::state::{AcceleratorState, SecantPair};
 use super::Accelerator;
 use nalgebra::DVector;
 use std::collections::VecDeque;
@@ -189,6 +190,67 @@ impl Accelerator for IqnIls {
 
     fn forget_history(&mut self) {
         self.past.clear();
+    }
+
+    /// The reused secant pairs of earlier steps (the current step's are empty between steps).
+    fn state(&self) -> AcceleratorState {
+        let pair = |(dr, dx): &Pair| SecantPair {
+            delta_residual: dr.as_slice().to_vec(),
+            delta_image: dx.as_slice().to_vec(),
+        };
+        AcceleratorState::IqnIls {
+            omega: self.omega,
+            reuse: self.reuse,
+            filter: self.filter,
+            past_steps: self
+                .past
+                .iter()
+                .map(|pairs| pairs.iter().map(pair).collect())
+                .collect(),
+            last_rank: self.last_rank,
+        }
+    }
+
+    fn set_state(&mut self, state: &AcceleratorState) -> Result<(), String> {
+        let AcceleratorState::IqnIls {
+            omega,
+            reuse,
+            filter,
+            past_steps,
+            last_rank,
+        } = state
+        else {
+            return Err(format!("IQN-ILS given {}", state.scheme()));
+        };
+        let lengths: std::collections::BTreeSet<usize> = past_steps
+            .iter()
+            .flatten()
+            .flat_map(|p| [p.delta_residual.len(), p.delta_image.len()])
+            .collect();
+        if lengths.len() > 1 {
+            return Err(format!("secant pairs of different lengths {lengths:?}"));
+        }
+        self.omega = *omega;
+        self.reuse = *reuse;
+        self.filter = *filter;
+        self.last_rank = *last_rank;
+        self.current.clear();
+        self.previous = None;
+        self.past = past_steps
+            .iter()
+            .map(|pairs| {
+                pairs
+                    .iter()
+                    .map(|p| {
+                        (
+                            DVector::from_vec(p.delta_residual.clone()),
+                            DVector::from_vec(p.delta_image.clone()),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        Ok(())
     }
 }
 

@@ -10,6 +10,7 @@
 //!   iteration. It is the secant estimate of the optimal relaxation along the last residual
 //!   change.
 
+use super::state::AcceleratorState;
 use super::Accelerator;
 use nalgebra::DVector;
 
@@ -34,6 +35,20 @@ impl Accelerator for Constant {
     fn accept_step(&mut self) {}
 
     fn forget_history(&mut self) {}
+
+    fn state(&self) -> AcceleratorState {
+        AcceleratorState::Constant { omega: self.omega }
+    }
+
+    fn set_state(&mut self, state: &AcceleratorState) -> Result<(), String> {
+        match state {
+            AcceleratorState::Constant { omega } => {
+                self.omega = *omega;
+                Ok(())
+            }
+            other => Err(format!("constant relaxation given {}", other.scheme())),
+        }
+    }
 }
 
 /// Aitken's dynamic relaxation.
@@ -84,4 +99,25 @@ impl Accelerator for Aitken {
     fn accept_step(&mut self) {}
 
     fn forget_history(&mut self) {}
+
+    /// The factor of the last proposal (each step starts again from the initial ω, so this
+    /// is what the log shows rather than what the next step uses).
+    fn state(&self) -> AcceleratorState {
+        AcceleratorState::Aitken {
+            initial: self.initial,
+            omega: self.omega,
+        }
+    }
+
+    fn set_state(&mut self, state: &AcceleratorState) -> Result<(), String> {
+        match state {
+            AcceleratorState::Aitken { initial, omega } => {
+                self.initial = *initial;
+                self.omega = *omega;
+                self.previous_residual = None;
+                Ok(())
+            }
+            other => Err(format!("Aitken relaxation given {}", other.scheme())),
+        }
+    }
 }

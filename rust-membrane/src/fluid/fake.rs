@@ -139,4 +139,26 @@ impl FluidSolver for FakeFluid {
         std::fs::write(&path, text)
             .map_err(|e| FluidError::Other(format!("{}: {e}", path.display())))
     }
+
+    /// Writes `dir/fake.json` with the committed time (the fake's only state).
+    fn checkpoint(&mut self, dir: &Path) -> Result<(), FluidError> {
+        super::create_dir(dir)?;
+        let path = dir.join("fake.json");
+        let text = serde_json::json!({ "committed_time_s": self.committed_time }).to_string();
+        std::fs::write(&path, text)
+            .map_err(|e| FluidError::Other(format!("{}: {e}", path.display())))
+    }
+
+    fn restore(&mut self, dir: &Path) -> Result<(), FluidError> {
+        let path = dir.join("fake.json");
+        let bad = |e: String| FluidError::Other(format!("{}: {e}", path.display()));
+        let text = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        self.committed_time = value["committed_time_s"]
+            .as_f64()
+            .ok_or_else(|| bad("no number `committed_time_s`".into()))?;
+        self.trial_time = None;
+        Ok(())
+    }
 }

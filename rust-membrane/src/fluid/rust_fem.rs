@@ -115,12 +115,51 @@ impl FluidSolver for RustFem {
         Ok(p)
     }
 
+    /// Writes `dir/fields/fluid_NNNNNN.vtu` (`dir` is the run directory).
     fn write_fields(&mut self, dir: &Path, step: usize, _t: f64) -> Result<(), FluidError> {
+        let fields = dir.join("fields");
+        super::create_dir(&fields)?;
         self.flow
-            .write_vtu(&dir.join(format!("fluid_{step:06}.vtu")))
+            .write_vtu(&fields.join(format!("fluid_{step:06}.vtu")))
             .map_err(convert)
     }
+
+    /// Writes `dir/rust_fem.json`: `capsule_fluid::Checkpoint` (the committed unknowns in the
+    /// solver's scaled units, `u_prev` for BDF2, the last dt, the step count, the time) as
+    /// JSON. Numbers are written in shortest round-trip form and read back with serde_json's
+    /// `float_roundtrip` parser (enabled in this build by `capsule-protocol`; the test
+    /// `checkpoint_json_is_bit_exact` fails if it is not), so the restore is bit for bit.
+    fn checkpoint(&mut self, dir: &Path) -> Result<(), FluidError> {
+        super::create_dir(dir)?;
+        let path = dir.join(CHECKPOINT_FILE);
+        let text = serde_json::to_string(&self.flow.checkpoint())
+            .map_err(|e| FluidError::Other(format!("{}: {e}", path.display())))?;
+        std::fs::write(&path, text)
+            .map_err(|e| FluidError::Other(format!("{}: {e}", path.display())))
+    }
+
+    fn restore(&mut self, dir: &Path) -> Result<(), FluidError> {
+        let path = dir.join(CHECKPOINT_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            FluidError::Other(format!(
+                "{}: {e} (no checkpoint of the rust fluid there)",
+                path.display()
+            ))
+        })?;
+        let checkpoint: capsule_fluid::Checkpoint = serde_json::from_str(&text).map_err(|e| {
+            FluidError::Other(format!(
+                "{}: not a rust fluid checkpoint: {e}",
+                path.display()
+            ))
+        })?;
+        self.flow
+            .restore(&checkpoint)
+            .map_err(|e| FluidError::Other(format!("{}: {e}", path.display())))
+    }
 }
+
+/// The file [`RustFem`]'s checkpoint writes in its directory.
+pub const CHECKPOINT_FILE: &str = "rust_fem.json";
 
 #[cfg(test)]
 mod tests {
@@ -167,6 +206,65 @@ mod tests {
             f.solve_step(1e-3, &outside, &zero),
             Err(FluidError::PointOutside { .. })
         ));
+    }
+
+    #[test]
+    fn checkpoint_json_is_bit_exact() {
+        // 17-digit values where a naive decimal parser (significand · 10^e) is off by an ulp.
+        let values: Vec<f64> = (0..2000u64)
+            .map(|k| {
+                f64::from_bits(
+                    0x3f00_0000_0000_0000 + k.wrapping_mul(0x9e37_79b9_7f4a_7c15) % (1 << 62),
+                )
+            })
+            .filter(|v| v.is_finite())
+            .collect();
+        let text = serde_json::to_string(&values).unwrap();
+        let back: Vec<f64> = serde_json::from_str(&text).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back), bits(&values));
+    }
+
+    #[test]
+    fn restored_checkpoint_continues_bit_for_bit() {
+        let case = seed_case("time_scheme = \"bdf2\"");
+        let mut f = RustFem::new(&case).unwrap();
+        f.initialise().unwrap();
+        let x = [Vector2::new(1e-3, 1e-4), Vector2::new(1.2e-3, 0.5e-4)];
+        let force = [Vector2::new(1e-6, -2e-6), Vector2::new(-1e-6, 3e-6)];
+        for _ in 0..2 {
+            f.solve_step(1e-3, &x, &force).unwrap();
+            f.commit().unwrap();
+        }
+        let dir = std::env::temp_dir().join(format!("capsule-rustfem-ck-{}", std::process::id()));
+        f.checkpoint(&dir).unwrap();
+        let a = f.solve_step(1e-3, &x, &force).unwrap();
+        // A fresh solver of the same case, restored: the BDF2 step (u and u_prev) repeats.
+        let mut g = RustFem::new(&case).unwrap();
+        g.initialise().unwrap();
+        g.restore(&dir).unwrap();
+        let b = g.solve_step(1e-3, &x, &force).unwrap();
+        assert_eq!(a, b);
+        // A fresh solver that was not restored differs (the checkpoint carries the state).
+        let mut h = RustFem::new(&case).unwrap();
+        h.initialise().unwrap();
+        assert_ne!(h.solve_step(1e-3, &x, &force).unwrap(), a);
+        // Another mesh refuses it, naming the file.
+        let text = "[mesh]\nnx = 24\nny = 6\n[fluid]\ndensity = 1000.0\nviscosity = 1.0e-3\n\
+                    [flow]\nreynolds = 1.0\n[time]\ndt = 1.0e-3\nend = 0.01\n";
+        let other = Case::from_str(text, "other.toml").unwrap();
+        let err = RustFem::new(&other)
+            .unwrap()
+            .restore(&dir)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(CHECKPOINT_FILE) && err.contains("unknowns"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+        let err = g.restore(&dir).unwrap_err().to_string();
+        assert!(err.contains("no checkpoint"), "{err}");
     }
 
     #[test]

@@ -11,12 +11,15 @@
 //! further call fails the same way.
 //!
 //! `--record FILE` ([`ClientOptions::record`]) appends every frame sent and received to a
-//! recording (`capsule_protocol::record`); [`Replay`] plays one back as a fluid.
+//! recording (`capsule_protocol::record`); [`Recording`] writes the same recording for any
+//! other fluid (the in-process Rust one), and [`Replay`] plays one back as a fluid.
 
 mod liveness;
+mod recording;
 mod replay;
 
 pub use liveness::{PeerLiveness, Pid};
+pub use recording::Recording;
 pub use replay::Replay;
 
 use super::{FluidError, FluidSolver, StepResult};
@@ -414,9 +417,24 @@ macro_rules! fluid_solver_over_transport {
                 };
                 Transport::exchange(self, &request).map(drop)
             }
+
+            /// The server writes `dir/fenicsx.npz` (one `.rankK` file per rank under MPI).
+            fn checkpoint(&mut self, dir: &Path) -> Result<(), FluidError> {
+                super::create_dir(dir)?;
+                let path = absolute(&dir.join(CHECKPOINT_FILE))?;
+                Transport::exchange(self, &Message::Checkpoint { path }).map(drop)
+            }
+
+            fn restore(&mut self, dir: &Path) -> Result<(), FluidError> {
+                let path = absolute(&dir.join(CHECKPOINT_FILE))?;
+                Transport::exchange(self, &Message::Restore { path }).map(drop)
+            }
         }
     };
 }
+
+/// The file the server's checkpoint is asked to write in the trait's checkpoint directory.
+pub const CHECKPOINT_FILE: &str = "fenicsx.npz";
 
 fluid_solver_over_transport!(ZmqFluid);
 fluid_solver_over_transport!(Replay);

@@ -46,6 +46,18 @@ impl CsvWriter {
         Ok(w)
     }
 
+    /// Open an existing file to append rows (a restart, after `checkpoint::truncate_csv`).
+    pub fn append(path: &Path) -> Result<Self, RunError> {
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(io_error(path))?;
+        Ok(CsvWriter {
+            path: path.to_path_buf(),
+            out: BufWriter::new(file),
+        })
+    }
+
     /// Append one line and flush it to the file.
     pub fn row(&mut self, line: &str) -> Result<(), RunError> {
         writeln!(self.out, "{line}")

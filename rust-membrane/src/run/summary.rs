@@ -10,11 +10,11 @@
 
 use super::output::io_error;
 use super::RunError;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Relative change of the enclosed area `A(t)/A(0) − 1`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct AreaDrift {
     /// At the last accepted step.
     #[serde(rename = "final")]
@@ -30,7 +30,7 @@ impl AreaDrift {
     }
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {
     pub case: String,
     pub fluid: String,

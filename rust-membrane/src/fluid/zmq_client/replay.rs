@@ -18,6 +18,7 @@ pub struct Replay {
     /// Relative tolerance of the request comparison (default 1e-9).
     pub tolerance: f64,
     solver: String,
+    case: PathBuf,
 }
 
 impl Replay {
@@ -30,14 +31,16 @@ impl Replay {
             next: 0,
             tolerance: 1e-9,
             solver: String::new(),
+            case: PathBuf::new(),
         };
         let (hello, _) = replay.next_pair()?;
         if !matches!(hello, Message::Hello { .. }) {
             return Err(replay.error(format!("starts with `{}`, not `hello`", hello.kind())));
         }
         match replay.next_pair()? {
-            (Message::Configure { .. }, Message::Configured { solver }) => {
-                replay.solver = format!("{solver} (replay of {})", path.display())
+            (Message::Configure { case, .. }, Message::Configured { solver }) => {
+                replay.solver = format!("{solver} (replay of {})", path.display());
+                replay.case = PathBuf::from(case);
             }
             (request, reply) => {
                 return Err(replay.error(format!(
@@ -48,6 +51,30 @@ impl Replay {
             }
         }
         Ok(replay)
+    }
+
+    /// The case file the recorded session was configured with (`configure.case`).
+    pub fn case_path(&self) -> &Path {
+        &self.case
+    }
+
+    /// Check that the run used the whole recording: nothing may be left but the closing
+    /// `shutdown` exchange of a ZeroMQ session.
+    pub fn finish(&mut self) -> Result<(), FluidError> {
+        let left = self.remaining();
+        if left == 0 {
+            return Ok(());
+        }
+        let index = self.next;
+        let (request, _) = self.next_pair()?;
+        if left == 1 && matches!(request, Message::Shutdown) {
+            return Ok(());
+        }
+        Err(self.error(format!(
+            "the run ended but {left} recorded requests are left, the next `{}` at record \
+             {index}: the replayed run stopped earlier than the recorded one",
+            request.kind()
+        )))
     }
 
     /// Requests left in the recording.
