@@ -16,8 +16,8 @@
 //! `(f, v) = Σ_j F_j·v(X_j)`.
 //!
 //! Time: BDF1 `ρ/Δt (u − uⁿ, v)`, BDF2 `ρ/(2Δt)(3u − 4uⁿ + uⁿ⁻¹, v)`. Convection: Newton
-//! linearisation `ρ(w·∇δu + δu·∇w, v)` (steady problems), Oseen `ρ(w·∇u, v)`, or explicit
-//! (a vector on the right-hand side).
+//! linearisation `ρ(w·∇δu + δu·∇w, v)` (steady problems), or Oseen `ρ(w·∇u, v)` with a known
+//! advecting velocity `w` (the semi-implicit time steps).
 //!
 //! # Scaling
 //! Lengths are scaled by `ℓ` (`x = ℓ x̂`), the momentum equation is divided by `μ` and the
@@ -91,9 +91,11 @@ pub struct OperatorSpec<'a> {
 }
 
 impl OperatorSpec<'_> {
-    /// Whether the x and y velocity components are coupled (symmetric form or convection).
+    /// Whether the x and y velocity components are coupled: the symmetric form, or Newton's
+    /// `u·∇w` term. The Oseen term `(w·∇u_c, v_c)` acts on each component separately.
     pub fn couples_components(&self) -> bool {
-        self.viscous == ViscousForm::Symmetric || !matches!(self.convection, Convection::None)
+        self.viscous == ViscousForm::Symmetric
+            || matches!(self.convection, Convection::Newton { .. })
     }
 
     /// Whether the operator is symmetric.

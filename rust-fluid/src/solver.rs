@@ -3,10 +3,12 @@
 //!
 //! Steady problems: Stokes (`inertia = none | unsteady`) or Navier–Stokes (`full`, Newton's
 //! method from the Stokes solution, LU with its symbolic part reused). Time stepping
-//! ([`step`]): BDF1 or BDF2 (BDF1 on the first step) for `ρ∂u/∂t`; with `inertia = full` the
-//! convection `ρ(u*·∇u*, v)` is explicit with the extrapolated velocity `u* = uⁿ` (BDF1) or
-//! `2uⁿ − uⁿ⁻¹` (BDF2), so the matrix stays constant and symmetric and is factorised once
-//! per dt; each coupling iteration is one back-solve.
+//! ([`step`]): BDF1 or BDF2 (BDF1 on the first step) for `ρ∂u/∂t`. Without convection the
+//! matrix is symmetric, factorised (`LDLᵀ`) once per dt and cached. With `inertia = full` the
+//! convection is semi-implicit, `ρ((w·∇)u, v)` with `w` extrapolated from the committed
+//! steps exactly as the FEniCSx solver does (`fenicsx_fluid/solver.py`): the matrix changes
+//! every step, is factorised (LU, symbolic part reused) once per step and kept for all the
+//! coupling iterations of that step; each coupling iteration is one back-solve.
 
 pub mod step;
 
@@ -119,6 +121,15 @@ pub struct ChannelFlow {
     pattern_symmetric: Option<(CscMatrix, Symbolic)>,
     pattern_coupled: Option<(CscMatrix, Symbolic)>,
     cache: Vec<(u64, Factorised, Vec<f64>)>,
+    /// Pattern and symbolic LU of the semi-implicit (Oseen) step operator.
+    pub(crate) pattern_oseen: Option<(CscMatrix, Symbolic)>,
+    /// The factorised semi-implicit operator of the current step, keyed by (dt bits,
+    /// generation of the committed state).
+    pub(crate) step_operator: Option<((u64, u64), Factorised, Vec<f64>)>,
+    /// Bumped whenever the committed state changes (commit, restore, initial states).
+    pub(crate) generation: u64,
+    /// Numeric factorisations done so far (diagnostics).
+    pub(crate) factorisations: usize,
     /// Fixed loads (body force, outlet traction), scaled.
     fixed_load: Vec<f64>,
     pub(crate) committed: State,
@@ -161,6 +172,10 @@ impl ChannelFlow {
             pattern_symmetric: None,
             pattern_coupled: None,
             cache: Vec::new(),
+            pattern_oseen: None,
+            step_operator: None,
+            generation: 0,
+            factorisations: 0,
             fixed_load: vec![0.0; n],
             committed: State {
                 u: vec![0.0; n],
@@ -220,6 +235,8 @@ impl ChannelFlow {
     fn invalidate(&mut self) {
         self.pattern_symmetric = None;
         self.pattern_coupled = None;
+        self.pattern_oseen = None;
+        self.step_operator = None;
         self.cache.clear();
         self.steady = None;
     }
@@ -263,6 +280,7 @@ impl ChannelFlow {
             .assembler
             .assemble_operator(&spec, &self.constraints, pattern);
         let f = Factorised::new(op.matrix, symbolic, &self.signs)?;
+        self.factorisations += 1;
         if self.cache.len() == CACHE_SIZE {
             self.cache.remove(0);
         }
@@ -339,6 +357,7 @@ impl ChannelFlow {
                 .assembler
                 .assemble_operator(&spec, &self.constraints, pattern);
             let f = Factorised::new(op.matrix, symbolic, &self.signs)?;
+            self.factorisations += 1;
             let mut rhs = self.assembler.convection_vector(&w);
             rhs.iter_mut().zip(b).for_each(|(r, bi)| *r = bi + c * *r);
             apply_constraints(&self.constraints, &op.lift, &mut rhs);
@@ -376,6 +395,12 @@ impl ChannelFlow {
         self.settings.viscosity / self.mesh.channel.hs * self.assembler.inlet_pressure_integral(u)
     }
 
+    /// How many numeric factorisations this solver has done (a semi-implicit step costs one,
+    /// its further trials none; symmetric operators one per distinct dt).
+    pub fn factorisations(&self) -> usize {
+        self.factorisations
+    }
+
     /// The committed state.
     pub fn state(&self) -> &State {
         &self.committed
@@ -411,7 +436,7 @@ impl ChannelFlow {
 }
 
 /// `b_F −= lift_F`, `b_D = g_D`.
-fn apply_constraints(c: &Constraints, lift: &[f64], b: &mut [f64]) {
+pub(crate) fn apply_constraints(c: &Constraints, lift: &[f64], b: &mut [f64]) {
     for (k, bk) in b.iter_mut().enumerate() {
         if c.fixed[k] {
             *bk = c.values[k];

@@ -14,12 +14,10 @@
 mod common;
 
 use capsule_case::case::{Inertia, ViscousForm};
-use capsule_case::mesh::FacetMarker;
 use capsule_fluid::{ChannelFlow, PressureSpace};
 use common::*;
 use serde_json::{json, Value};
 
-const DIRICHLET: [FacetMarker; 3] = [FacetMarker::Inlet, FacetMarker::Wall, FacetMarker::Symmetry];
 const MMS_MESHES: [(usize, usize); 4] = [(18, 2), (36, 4), (72, 8), (144, 16)];
 
 struct Mms {
@@ -144,44 +142,6 @@ fn manufactured_stokes_on_the_cosine_mesh_converges_at_the_element_rates() {
                 );
             }
         }
-    }
-}
-
-/// Kovasznay's exact Navier–Stokes solution on `[−0.5, 1.5] × [−0.5, 0.5]` (shifted onto the
-/// channel `[0, 2] × [0, 1]`), unit velocity and length, `μ = 1/Re`, `ρ = 1`.
-struct Kovasznay {
-    re: f64,
-    lambda: f64,
-}
-
-impl Kovasznay {
-    fn new(re: f64) -> Self {
-        let pi = std::f64::consts::PI;
-        Kovasznay {
-            re,
-            lambda: 0.5 * re - (0.25 * re * re + 4.0 * pi * pi).sqrt(),
-        }
-    }
-    fn u(&self, x: f64, y: f64) -> [f64; 2] {
-        let (x, y) = (x - 0.5, y - 0.5);
-        let tp = 2.0 * std::f64::consts::PI;
-        let e = (self.lambda * x).exp();
-        [
-            1.0 - e * (tp * y).cos(),
-            self.lambda / tp * e * (tp * y).sin(),
-        ]
-    }
-    fn p(&self, x: f64) -> f64 {
-        0.5 * (1.0 - (2.0 * self.lambda * (x - 0.5)).exp())
-    }
-    fn outlet_traction(&self, x: f64, y: f64) -> [f64; 2] {
-        let (xs, ys) = (x - 0.5, y - 0.5);
-        let tp = 2.0 * std::f64::consts::PI;
-        let e = (self.lambda * xs).exp();
-        let dudx = -self.lambda * e * (tp * ys).cos();
-        let dvdx = self.lambda * self.lambda / tp * e * (tp * ys).sin();
-        let mu = 1.0 / self.re;
-        [mu * dudx - self.p(x), mu * dvdx]
     }
 }
 

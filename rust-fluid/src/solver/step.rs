@@ -3,9 +3,24 @@
 //! BDF2 with a variable step (`ω = Δt/Δt_prev`, after a dt halving):
 //! `(ρ/Δt)[(1+2ω)/(1+ω) uⁿ⁺¹ − (1+ω) uⁿ + ω²/(1+ω) uⁿ⁻¹]`, which is
 //! `ρ/(2Δt)(3uⁿ⁺¹ − 4uⁿ + uⁿ⁻¹)` at constant step; BDF1 `ρ/Δt (uⁿ⁺¹ − uⁿ)` on the first
-//! step. Explicit convection uses `u* = (1+ω)uⁿ − ω uⁿ⁻¹` (BDF2) or `uⁿ` (BDF1).
+//! step (`c₀ = (1+2ω)/(1+ω)`, `c₁ = 1+ω`, `c₂ = −ω²/(1+ω)` of the FEniCSx solver).
+//!
+//! Convection (`inertia = full`) is semi-implicit, as in `fenicsx_fluid/solver.py`: the step
+//! solves
+//!
+//! `(ρc₀/Δt)(u, v) + a_visc(u, v) + ρ((w·∇)u, v) − (p, ∇·v) − (q, ∇·u)
+//!   = (ρ/Δt)(c₁uⁿ + c₂uⁿ⁻¹, v) + Σ_j F_j·v(X_j)`
+//!
+//! with the advecting velocity `w = (1+ω)uⁿ − ω uⁿ⁻¹` (BDF2, the linear extrapolation to
+//! `tⁿ⁺¹`) or `w = uⁿ` (BDF1 and the first step), so the step stays linear and keeps the
+//! order of the BDF scheme. The matrix depends on `w`, i.e. on the committed state: it is
+//! assembled and LU-factorised once per step (the symbolic LU reused from step to step) and
+//! shared by every trial of that step (the coupling iterations), keyed by `(Δt, generation
+//! of the committed state)`.
 
-use super::{ChannelFlow, State};
+use super::{apply_constraints, ChannelFlow, State};
+use crate::assembly::{Convection, OperatorSpec};
+use crate::linear::{Factorised, Symbolic};
 use crate::FluidError;
 use capsule_case::case::{Inertia, TimeScheme};
 use serde::{Deserialize, Serialize};
@@ -38,6 +53,7 @@ impl ChannelFlow {
             steps: 0,
             time: 0.0,
         };
+        self.generation += 1;
         self.trial = None;
     }
 
@@ -54,6 +70,7 @@ impl ChannelFlow {
             steps: 0,
             time: 0.0,
         };
+        self.generation += 1;
         self.trial = None;
         Ok(())
     }
@@ -85,7 +102,7 @@ impl ChannelFlow {
             let bdf2 = self.settings.time_scheme == TimeScheme::Bdf2
                 && self.committed.u_prev.is_some()
                 && self.committed.last_dt > 0.0;
-            // History h (velocity part) and extrapolation u*.
+            // History h = c₁uⁿ + c₂uⁿ⁻¹ (velocity part) and the advecting velocity w.
             let (a0, history, extrap): (f64, Vec<f64>, Vec<f64>) = if bdf2 {
                 let up = self.committed.u_prev.as_ref().expect("checked");
                 let w = dt / self.committed.last_dt;
@@ -109,12 +126,14 @@ impl ChannelFlow {
                 }
             }
             if inertia == Inertia::Full {
-                let c = self.convection_factor();
-                let conv = self.assembler.convection_vector(&extrap);
-                b.iter_mut().zip(&conv).for_each(|(bi, ci)| *bi -= c * ci);
+                self.semi_implicit_operator(dt, a0 * m, &extrap)?;
+                let (_, f, lift) = self.step_operator.as_ref().expect("built above");
+                apply_constraints(&self.constraints, lift, &mut b);
+                f.solve(&b)?
+            } else {
+                let k = self.symmetric_operator(a0 * m)?;
+                self.solve_cached(k, b)?
             }
-            let k = self.symmetric_operator(a0 * m)?;
-            self.solve_cached(k, b)?
         };
         let out = StepOutput {
             velocities: set.sample(self.dofs(), &u),
@@ -125,9 +144,43 @@ impl ChannelFlow {
         Ok(out)
     }
 
+    /// The semi-implicit step operator `mass·M + K + c((w·∇)·, ·)` (scaled) for a step of size
+    /// `dt` from the committed state, assembled and factorised unless this step already has it.
+    fn semi_implicit_operator(&mut self, dt: f64, mass: f64, w: &[f64]) -> Result<(), FluidError> {
+        let key = (dt.to_bits(), self.generation);
+        if matches!(&self.step_operator, Some((k, _, _)) if *k == key) {
+            return Ok(());
+        }
+        self.step_operator = None; // free the old factors before building the new ones
+        let spec = OperatorSpec {
+            mass,
+            viscous: self.settings.viscous_form,
+            convection: Convection::Oseen {
+                w,
+                coefficient: self.convection_factor(),
+            },
+        };
+        if self.pattern_oseen.is_none() {
+            let p = self
+                .assembler
+                .pattern(&self.constraints, spec.couples_components());
+            let s = Symbolic::lu(&p)?;
+            self.pattern_oseen = Some((p, s));
+        }
+        let (pattern, symbolic) = self.pattern_oseen.as_ref().expect("built above");
+        let op = self
+            .assembler
+            .assemble_operator(&spec, &self.constraints, pattern);
+        let f = Factorised::new(op.matrix, symbolic, &self.signs)?;
+        self.factorisations += 1;
+        self.step_operator = Some((key, f, op.lift));
+        Ok(())
+    }
+
     /// Accept the last trial as `uⁿ⁺¹`.
     pub fn commit(&mut self) -> Result<(), FluidError> {
         let u = self.trial.take().ok_or(FluidError::NoTrial("commit"))?;
+        self.generation += 1;
         let old = std::mem::replace(&mut self.committed.u, u);
         self.committed.u_prev = Some(old);
         self.committed.last_dt = self.trial_dt;
@@ -165,6 +218,7 @@ impl ChannelFlow {
             )));
         }
         self.committed = c.state.clone();
+        self.generation += 1;
         self.trial = None;
         Ok(())
     }

@@ -42,3 +42,48 @@ pub fn settings(pressure: PressureSpace, viscous: ViscousForm, inertia: Inertia)
 pub fn rates(errors: &[f64]) -> Vec<f64> {
     errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
+
+/// Kovasznay's exact Navier–Stokes solution on `[−0.5, 1.5] × [−0.5, 0.5]` (shifted onto the
+/// channel `[0, 2] × [0, 1]`), unit velocity and length, `μ = 1/Re`, `ρ = 1`.
+pub struct Kovasznay {
+    pub re: f64,
+    pub lambda: f64,
+}
+
+impl Kovasznay {
+    pub fn new(re: f64) -> Self {
+        let pi = std::f64::consts::PI;
+        Kovasznay {
+            re,
+            lambda: 0.5 * re - (0.25 * re * re + 4.0 * pi * pi).sqrt(),
+        }
+    }
+    pub fn u(&self, x: f64, y: f64) -> [f64; 2] {
+        let (x, y) = (x - 0.5, y - 0.5);
+        let tp = 2.0 * std::f64::consts::PI;
+        let e = (self.lambda * x).exp();
+        [
+            1.0 - e * (tp * y).cos(),
+            self.lambda / tp * e * (tp * y).sin(),
+        ]
+    }
+    pub fn p(&self, x: f64) -> f64 {
+        0.5 * (1.0 - (2.0 * self.lambda * (x - 0.5)).exp())
+    }
+    pub fn outlet_traction(&self, x: f64, y: f64) -> [f64; 2] {
+        let (xs, ys) = (x - 0.5, y - 0.5);
+        let tp = 2.0 * std::f64::consts::PI;
+        let e = (self.lambda * xs).exp();
+        let dudx = -self.lambda * e * (tp * ys).cos();
+        let dvdx = self.lambda * self.lambda / tp * e * (tp * ys).sin();
+        let mu = 1.0 / self.re;
+        [mu * dudx - self.p(x), mu * dvdx]
+    }
+}
+
+/// The Dirichlet facets of the verification problems (the outlet is natural).
+pub const DIRICHLET: [capsule_case::mesh::FacetMarker; 3] = [
+    capsule_case::mesh::FacetMarker::Inlet,
+    capsule_case::mesh::FacetMarker::Wall,
+    capsule_case::mesh::FacetMarker::Symmetry,
+];
