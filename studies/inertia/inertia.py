@@ -63,6 +63,9 @@ def main(argv=None):
     ap.add_argument("--timeout", type=float, default=600.0)
     ap.add_argument("--table", default="")
     ap.add_argument("--figure", default="")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run each case N times and keep the smallest wall time (the machine "
+                         "is shared: single timings vary by ~30 %%)")
     args = ap.parse_args(argv)
     base = runner.load_case(args.base)
     out = Path(args.out)
@@ -72,6 +75,15 @@ def main(argv=None):
             rid = f"inertia={inertia}__initial={initial}"
             ov = {"fluid.inertia": inertia, "flow.initial": initial}
             rec = runner.run_case(args.capsule, base, ov, out / rid, args.timeout)
+            walls = [rec["wall_time_s"]]
+            for _ in range(args.repeat - 1):
+                again = runner.run_case(args.capsule, base, ov, out / rid, args.timeout)
+                if again["peak_pressure_pa"] != rec["peak_pressure_pa"]:
+                    raise SystemExit(f"{rid}: a repeated run gave another peak "
+                                     f"({again['peak_pressure_pa']} vs {rec['peak_pressure_pa']})")
+                walls.append(again["wall_time_s"])
+            if all(w is not None for w in walls):
+                rec["wall_time_s"], rec["wall_times_s"] = min(walls), walls
             rec["inertia"], rec["initial"] = inertia, initial
             rec["resolved"] = resolved_inertia(args.capsule, out / rid / "case.toml")
             print(f"{rid:36s} {rec['class']:10s} peak {rec['peak_pressure_pa']} at "
@@ -114,12 +126,22 @@ def main(argv=None):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+        import numpy as np
+        fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 4))
+        t_ref, p_ref = read_pressure(out / ref["run"])
         for r in records:
             t, p = read_pressure(out / r["run"])
             ls = "-" if r["initial"] == "rest" else "--"
             for ax in (a1, a2):
                 ax.plot(t, p, ls, lw=1, label=f"{r['inertia']}, {r['initial']}")
+            if len(t) == len(t_ref) and r is not ref:
+                a3.plot(t, (np.array(p) - np.array(p_ref)) * 1e3, ls, lw=1,
+                        label=f"{r['inertia']}, {r['initial']}")
+        a3.set_ylim(-1, 1)
+        a3.set_xlabel("t (s)")
+        a3.set_ylabel("ΔP − ΔP(full, rest)  (mPa)")
+        a3.set_title("difference to full Navier–Stokes from rest")
+        a3.legend(fontsize=6)
         a1.set_ylim(0.24, 0.37)
         a2.set_xlim(0, 0.08)
         a2.set_yscale("log")

@@ -109,10 +109,11 @@ def plot_plane(records, path, note):
         ax.set_xlabel("Ca_s")
         ax.set_title(s)
     axes[0].set_ylabel("dt (s)")
-    axes[0].legend(fontsize=7, loc="upper left")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="lower center", ncol=2)
     fig.suptitle("Ca_s × dt × scheme on coarse Fig. 3 (81×9, 80 pts); cell text: mean coupling "
                  f"iterations, 'Nr' rejected steps, failure. {note}", fontsize=8)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -144,6 +145,44 @@ def table(records):
     return "\n".join(lines) + "\n"
 
 
+def cell(r):
+    """Markdown cell of a run: class letter, then mean iterations, rejected steps or failure."""
+    if r["class"] == "converged":
+        return f"ok {r['mean_coupling_iterations']:.1f}"
+    if r["class"] == "recovered":
+        return f"rec {r['mean_coupling_iterations']:.1f}, {r['rejected_steps']} rej"
+    return f"**{r['class']}**: {r['failure']}"
+
+
+def grid_tables(records):
+    """The Ca_s × dt plane as one Markdown grid per scheme, and the lines as one row each."""
+    out = []
+    rs = [r for r in records if r["group"] == "plane"]
+    cas = sorted({r["overrides"]["capsule.capillary_number"] for r in rs})
+    dts = sorted({r["overrides"]["time.dt"] for r in rs})
+    for s in sorted({r["overrides"]["coupling.scheme"] for r in rs}):
+        out.append(f"\n**{s}** (rows dt in s, columns Ca_s; `ok N`: converged with N mean "
+                   "coupling iterations; `rec`: recovered)\n")
+        out.append("| dt \\ Ca_s | " + " | ".join(f"{c:g}" for c in cas) + " |")
+        out.append("|---" * (len(cas) + 1) + "|")
+        for dt in dts:
+            row = []
+            for c in cas:
+                hit = [r for r in rs if r["overrides"]["coupling.scheme"] == s
+                       and r["overrides"]["time.dt"] == dt
+                       and r["overrides"]["capsule.capillary_number"] == c]
+                row.append(cell(hit[0]) if hit else "")
+            out.append(f"| {dt:g} | " + " | ".join(row) + " |")
+    out.append("\n**Lines** through the base (Ca_s = 0.06, dt = 1 ms, α = 0.1, ā = 1.63, Re = 1, "
+               "iqn-ils)\n")
+    out.append("| parameter | value: result |")
+    out.append("|---|---|")
+    for g in sorted({r["group"] for r in records if r["group"].startswith("line_")}):
+        items = [f"{r['run'].split('=', 1)[1]}: {cell(r)}" for r in records if r["group"] == g]
+        out.append(f"| {g[5:]} | " + "; ".join(items) + " |")
+    return "\n".join(out) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("results")
@@ -160,7 +199,7 @@ def main(argv=None):
     plot_lines(records, out / "stability_lines.png", args.load)
     plot_plane(records, out / "stability_plane.png", args.load)
     if args.table:
-        Path(args.table).write_text(table(records))
+        Path(args.table).write_text(grid_tables(records) + "\n" + table(records))
     return 0
 
 

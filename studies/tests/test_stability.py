@@ -126,3 +126,23 @@ def test_run_end_rule():
     assert stability.run_end(base, {"time.dt": 1e-5}) == pytest.approx(1e-3)
     # Re = 50: V̄ = 0.05 m/s, a quarter of the transit L/V̄ = 0.09 s
     assert stability.run_end(base, {"flow.reynolds": 50.0}) == pytest.approx(0.0225)
+
+
+sys.path.insert(0, str(STUDIES / "accuracy"))
+import accuracy  # noqa: E402
+
+
+@pytest.mark.parametrize("order", [1.0, 2.0, 3.0])
+def test_richardson_recovers_limit_and_order_on_non_uniform_ratios(order):
+    h = [1.0, 81 / 122, 0.5, 1 / 3]  # the mesh series' ratios, unordered on purpose
+    q = [0.35 + 0.04 * x ** order for x in h]
+    limit, p = accuracy.richardson(h[::-1], q[::-1])
+    assert limit == pytest.approx(0.35, rel=1e-9)
+    assert p == pytest.approx(order, rel=1e-6)
+
+
+def test_richardson_refuses_non_converging_data():
+    limit, p = accuracy.richardson([1.0, 0.5, 0.25], [0.30, 0.32, 0.31])  # oscillates
+    assert math.isnan(limit) and math.isnan(p)
+    limit, p = accuracy.richardson([1.0, 0.5, 0.25], [0.30, 0.31, 0.33])  # diverges
+    assert math.isnan(limit) and math.isnan(p)

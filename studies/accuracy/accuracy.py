@@ -1,0 +1,203 @@
+"""Speed vs accuracy (issue 6): the peak ΔP of the coarse Fig. 3 scene against mesh (with the
+membrane points refined with it), membrane points alone, dt, discretisation, coupling tolerance
+and the area correction; error against a Richardson-extrapolated reference, area drift, wall
+time; a Pareto plot and a table.
+
+    /usr/bin/python3 studies/accuracy/accuracy.py run --capsule /tmp/capsule-study \\
+        --base cases/studies/fig3_coarse_study.toml --out results/accuracy [--only mesh]
+    /usr/bin/python3 studies/accuracy/accuracy.py report results/accuracy \\
+        --figure docs/figures/accuracy_pareto.png --table results/accuracy/table.md
+
+All runs end at ``END_S`` = 0.9 s (the peak is near 0.58 s on the coarse mesh) and start from
+rest, as the paper, with the start-up excluded from the peak by `capsule run`'s rule. The
+references (:func:`richardson`) are stated in the table:
+
+- space: the mesh series nx×ny = 81×9, 122×14, 162×18, 243×27 with 80, 120, 160, 238 points
+  (spacing ≈ 0.6 × the smallest cell), at dt = 1 ms, extrapolated from its three finest
+  members with the observed order;
+- time: dt = 2, 1, 0.5, 0.25 ms on 81×9, extrapolated the same way.
+A setting's error is |peak − reference| / reference, with the reference of the series it
+belongs to (space for everything at dt = 1 ms; time for the dt series).
+"""
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "stability"))
+import runner  # noqa: E402
+
+END_S = 0.9
+MESHES = [(81, 9, 80), (122, 14, 120), (162, 18, 160), (243, 27, 238)]
+SERIES = {
+    "mesh": [(f"mesh={nx}x{ny}_pts={pts}", {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": pts})
+             for nx, ny, pts in MESHES],
+    "dt": [(f"dt={dt:g}", {"time.dt": dt}) for dt in (2e-3, 1e-3, 5e-4, 2.5e-4)],
+    "points": [(f"pts={p}", {"capsule.points": p}) for p in (40, 80, 160)],
+    "discretisation": [(f"disc=q2-q1_mesh={nx}x{ny}", {"fluid.discretisation": "q2-q1",
+                                                      "mesh.nx": nx, "mesh.ny": ny,
+                                                      "capsule.points": pts})
+                       for nx, ny, pts in MESHES[:3]],
+    "tolerance": [(f"tol={tol:g}", {"coupling.tolerance": tol}) for tol in (1e-2, 1e-4, 1e-6)],
+    "area_correction": [(f"area_correction_mesh={nx}x{ny}", {"capsule.area_correction": True,
+                                                            "mesh.nx": nx, "mesh.ny": ny,
+                                                            "capsule.points": pts})
+                        for nx, ny, pts in MESHES[:3]],
+}
+
+
+def richardson(h, q):
+    """Extrapolate q(h) = q* + C h^p to h → 0 from three (h, q) pairs in any order (finest
+    three used if more); p found by bisection on the ratio equation for non-uniform ratios.
+    Returns (q*, p), or (nan, nan) if no order p in (0, 12] fits (oscillating or diverging
+    differences)."""
+    pairs = sorted(zip(h, q))[:3]
+    (h1, q1), (h2, q2), (h3, q3) = pairs
+    d12, d23 = q1 - q2, q2 - q3
+    if d12 == 0 or d23 == 0 or (d12 > 0) != (d23 > 0):
+        return math.nan, math.nan
+    target = d23 / d12  # = (h2^p - h3^p)/(h1^p - h2^p)
+
+    def f(p):
+        return (h2 ** p - h3 ** p) / (h1 ** p - h2 ** p) - target
+
+    lo, hi = 1e-3, 12.0
+    if f(lo) * f(hi) > 0:
+        return math.nan, math.nan
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if f(lo) * f(mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    p = 0.5 * (lo + hi)
+    c = d12 / (h1 ** p - h2 ** p)
+    return q1 - c * h1 ** p, p
+
+
+def run(args):
+    base = runner.load_case(args.base)
+    out = Path(args.out)
+    path = out / "results.json"
+    records = json.loads(path.read_text()) if path.is_file() else []
+    done = {r["run"]: r for r in records if r["class"] in ("converged", "recovered")}
+    for series, items in SERIES.items():
+        if args.only and args.only != series:
+            continue
+        for rid, ov in items:
+            if rid in done and not args.force:
+                continue
+            ov = dict(ov, **{"time.end": END_S})
+            rec = runner.run_case(args.capsule, base, ov, out / rid, args.timeout)
+            rec["series"] = series
+            print(f"{rid:34s} {rec['class']:10s} peak {rec['peak_pressure_pa']} "
+                  f"drift {rec['area_drift_final']} wall {rec['wall_time_s']}", flush=True)
+            records = [r for r in records if r["run"] != rid] + [rec]
+            path.write_text(json.dumps(records, indent=1))
+    return 0
+
+
+def value(rec, key):
+    return rec["overrides"].get(key)
+
+
+def report(args):
+    out = Path(args.results)
+    records = [r for r in json.loads((out / "results.json").read_text())
+               if r["class"] in ("converged", "recovered")]
+    by = {r["run"]: r for r in records}
+    mesh = [by[rid] for rid, _ in SERIES["mesh"] if rid in by]
+    dts = [by[rid] for rid, _ in SERIES["dt"] if rid in by]
+    lines = []
+    ref_space = ref_time = math.nan
+    if len(mesh) >= 3:
+        h = [81 / value(r, "mesh.nx") for r in mesh]
+        ref_space, p_space = richardson(h, [r["peak_pressure_pa"] for r in mesh])
+        lines.append(f"Space reference (Richardson, the three finest of the mesh series, h = "
+                     f"81/nx): peak ΔP* = {ref_space:.6f} Pa, observed order {p_space:.2f}.")
+    if not math.isfinite(ref_space) and mesh:
+        ref_space = mesh[-1]["peak_pressure_pa"]
+        lines.append(f"Space reference: the finest run {mesh[-1]['run']} "
+                     f"({ref_space:.6f} Pa; Richardson not applicable: the differences do not "
+                     "shrink monotonically).")
+    if len(dts) >= 3:
+        ref_time, p_time = richardson([value(r, "time.dt") for r in dts],
+                                      [r["peak_pressure_pa"] for r in dts])
+        lines.append(f"Time reference on 81×9 (Richardson, dt = 1, 0.5, 0.25 ms): peak ΔP* = "
+                     f"{ref_time:.6f} Pa, observed order {p_time:.2f}.")
+    if not math.isfinite(ref_time) and dts:
+        ref_time = dts[-1]["peak_pressure_pa"]
+        lines.append(f"Time reference: the smallest dt run ({ref_time:.6f} Pa).")
+    lines += ["", "| series | run | peak ΔP (Pa) | peak t (s) | error vs reference | area drift "
+              "final | mean iter. | wall (s) |", "|---|---|---|---|---|---|---|---|"]
+    for r in records:
+        ref = ref_time if r["series"] == "dt" else ref_space
+        r["rel_error"] = abs(r["peak_pressure_pa"] - ref) / ref
+        lines.append(f"| {r['series']} | {r['run']} | {r['peak_pressure_pa']:.6f} | "
+                     f"{r['peak_time_s']:.3f} | {r['rel_error']:.2e} | "
+                     f"{r['area_drift_final']:+.4f} | {r['mean_coupling_iterations']:.2f} | "
+                     f"{r['wall_time_s']:.1f} |")
+    lines.append("")
+    for level in (1e-2, 1e-3, 1e-4):
+        ok = [r for r in records if r["series"] != "dt" and r["rel_error"] <= level]
+        if ok:
+            best = min(ok, key=lambda r: r["wall_time_s"])
+            lines.append(f"- {level:.0e}: cheapest run within it: {best['run']} "
+                         f"({best['wall_time_s']:.1f} s, error {best['rel_error']:.1e})")
+        else:
+            lines.append(f"- {level:.0e}: no run measured here reaches it")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.table:
+        Path(args.table).write_text(text)
+    if args.figure:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        markers = dict(zip(SERIES, "osD^vP"))
+        for s in SERIES:
+            rs = [r for r in records if r["series"] == s]
+            if not rs:
+                continue
+            ax.loglog([r["wall_time_s"] for r in rs], [max(r["rel_error"], 1e-7) for r in rs],
+                      markers[s], ls="-" if s in ("mesh", "dt") else "", label=s)
+            for r in rs:
+                ax.annotate(r["run"].split("_")[0].replace("mesh=", ""),
+                            (r["wall_time_s"], max(r["rel_error"], 1e-7)), fontsize=6,
+                            xytext=(3, 3), textcoords="offset points")
+        for level in (1e-2, 1e-3, 1e-4):
+            ax.axhline(level, color="gray", lw=0.5)
+        ax.set_xlabel("wall time (s), 2 cores shared, " + args.load)
+        ax.set_ylabel("|peak ΔP − reference| / reference")
+        ax.set_title("coarse Fig. 3 to t = 0.9 s: error vs cost", fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(args.figure, dpi=120)
+    return 0
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--capsule", default="target/release/capsule")
+    r.add_argument("--base", default="cases/studies/fig3_coarse_study.toml")
+    r.add_argument("--out", default="results/accuracy")
+    r.add_argument("--only", default="")
+    r.add_argument("--force", action="store_true")
+    r.add_argument("--timeout", type=float, default=1800.0)
+    p = sub.add_parser("report")
+    p.add_argument("results")
+    p.add_argument("--figure", default="")
+    p.add_argument("--table", default="")
+    p.add_argument("--load", default="")
+    args = ap.parse_args(argv)
+    return run(args) if args.cmd == "run" else report(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
