@@ -31,6 +31,10 @@
 //! on the first step). The **explicit** scheme is the classic explicit IB step: one pass at
 //! `X⁰ = Xⁿ`, `Xⁿ⁺¹ = X̃⁰` (stable only for `dt ≲ (8/π)·μ·Δx/K`, DESIGN §3).
 //!
+//! **Reuse across steps** (IQN-ILS): the secant pairs of earlier steps are kept while dt
+//! stays the same (within [`SAME_DT`] relative: steps aimed at the grid `k·dt` differ from dt
+//! by round-off) and dropped when it changes (a halved retry, the shorter last step).
+//!
 //! **Failures**: a step that does not converge in `max_iterations`, produces a non-finite
 //! value, moves an iterate farther than half the capsule's extent from `Xⁿ`, or puts a point
 //! outside the fluid domain is rewound and retried with `dt/2`, up to `max_retries` times;
@@ -202,6 +206,10 @@ pub struct AdvanceReport {
     pub rejected: Vec<FailedAttempt>,
 }
 
+/// Step sizes within this relative difference count as the same dt: the accelerator keeps
+/// the secant pairs of earlier steps (they model the same coupling map).
+pub const SAME_DT: f64 = 1e-9;
+
 /// Floor of the displacement norm in the convergence test, relative to `‖Xⁿ‖`.
 pub const DISPLACEMENT_FLOOR: f64 = 1e-10;
 
@@ -290,7 +298,12 @@ impl Coupler {
         let mut rejected = Vec::new();
         let mut dt_try = dt;
         loop {
-            if self.last_dt != Some(dt_try) {
+            // Steps aimed at the grid `k·dt` differ from dt by round-off (1e-3 and
+            // 1.0000000000000009e-3): the same step size, whose history stays valid.
+            let same_dt = self
+                .last_dt
+                .is_some_and(|last| (last - dt_try).abs() <= SAME_DT * dt_try);
+            if !same_dt {
                 if let Some(acc) = self.accelerator.as_mut() {
                     acc.forget_history();
                 }

@@ -62,8 +62,7 @@ fn the_ci_case_runs_with_the_rust_fluid_and_a_finished_run_is_kept_unless_forced
     // Snapshots every 5 steps (case), fields every 10 (VTU).
     assert!(dir.join("membrane/membrane_000030.vtk").is_file());
     // Fields at steps 0, 10, 20, 30. The trait's `write_fields(dir, ..)` gets the run
-    // directory and the fluid writes into `dir/fields/` (as the FEniCSx server does); the
-    // Rust adapter currently writes `dir/fluid_NNNNNN.vtu`: count both places.
+    // directory and the fluid writes into `dir/fields/` (as the FEniCSx server does).
     let vtu = |d: PathBuf| {
         d.read_dir().map_or(0, |e| {
             e.flatten()
@@ -71,7 +70,11 @@ fn the_ci_case_runs_with_the_rust_fluid_and_a_finished_run_is_kept_unless_forced
                 .count()
         })
     };
-    assert_eq!(vtu(dir.join("fields")) + vtu(dir.clone()), 4);
+    assert_eq!(vtu(dir.join("fields")), 4);
+    assert_eq!(vtu(dir.clone()), 0, "no fields beside the run's files");
+    for step in [0, 10, 20, 30] {
+        assert!(dir.join(format!("fields/fluid_{step:06}.vtu")).is_file());
+    }
 
     // Again: refused, and nothing touched.
     let o = capsule(&["run", case, "--fluid", "rust", "--out", out, "--quiet"]);
