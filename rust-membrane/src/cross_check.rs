@@ -45,19 +45,16 @@ pub enum CrossCheckError {
     Mesh { dir: PathBuf, message: String },
     #[error(transparent)]
     Server(#[from] ServerError),
-    #[error("the {which} run stopped ({}): {source}", log_note(log.as_deref()))]
+    // The causes are in the messages, not in `source()`: the chain printed by `capsule`
+    // would repeat them.
+    #[error("the {which} run stopped ({}): {cause}", log_note(log.as_deref()))]
     Run {
         which: &'static str,
         log: Option<PathBuf>,
-        #[source]
-        source: RunError,
+        cause: RunError,
     },
-    #[error("connecting to the FEniCSx fluid server (its log: {}): {source}", log.display())]
-    Connect {
-        log: PathBuf,
-        #[source]
-        source: FluidError,
-    },
+    #[error("connecting to the FEniCSx fluid server (its log: {}): {cause}", log.display())]
+    Connect { log: PathBuf, cause: FluidError },
 }
 
 fn log_note(log: Option<&Path>) -> String {
@@ -104,14 +101,14 @@ pub fn run_pair(
     let (rust_dir, fenicsx_dir) = (out.join("rust"), out.join("fenicsx"));
     let run_error = |which, log: Option<&Path>| {
         let log = log.map(Path::to_path_buf);
-        move |source| CrossCheckError::Run { which, log, source }
+        move |cause| CrossCheckError::Run { which, log, cause }
     };
 
     prepare_run_dir(&rust_dir, true).map_err(run_error("rust", None))?;
     let mut rust = RustFem::new(case).map_err(|source| CrossCheckError::Run {
         which: "rust",
         log: None,
-        source: RunError::Fluid {
+        cause: RunError::Fluid {
             context: "building the rust fluid".into(),
             source,
         },
@@ -131,17 +128,17 @@ pub fn run_pair(
         record: None,
     };
     let mut fenicsx = ZmqFluid::connect_with(server.endpoint(), &case_path, &mesh_dir, client)
-        .map_err(|source| CrossCheckError::Connect {
+        .map_err(|cause| CrossCheckError::Connect {
             log: log.clone(),
-            source,
+            cause,
         })?;
     run_case(case, &mut fenicsx, &fenicsx_dir, options.progress)
         .map_err(run_error("fenicsx", Some(&log)))?;
     fenicsx
         .shutdown()
-        .map_err(|source| CrossCheckError::Connect {
+        .map_err(|cause| CrossCheckError::Connect {
             log: log.clone(),
-            source,
+            cause,
         })?;
     server.stop(Duration::from_secs(5));
 

@@ -45,18 +45,17 @@ pub enum ServerError {
     BadPackagePath { path: PathBuf },
     #[error("--np {0}: expected at least 1 process")]
     BadProcessCount(usize),
-    #[error("{}: {source}", path.display())]
+    // causes in the message only (not `source()`), so that a printed chain does not repeat
+    #[error("{}: {cause}", path.display())]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
-    #[error("cannot start the fluid server `{program}` (its log: {}): {source}", log.display())]
+    #[error("cannot start the fluid server `{program}` (its log: {}): {cause}", log.display())]
     Spawn {
         program: String,
         log: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }
 
@@ -95,9 +94,9 @@ pub struct FenicsxServer {
 static SERVERS: AtomicUsize = AtomicUsize::new(0);
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ServerError + '_ {
-    move |source| ServerError::Io {
+    move |cause| ServerError::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     }
 }
 
@@ -134,17 +133,29 @@ pub fn find_package() -> Result<PathBuf, ServerError> {
     })
 }
 
-/// A fresh directory only this user can enter, for the ipc socket.
+/// Longest path of an ipc endpoint: the socket path must fit `sockaddr_un.sun_path` (108
+/// bytes with its terminating NUL on Linux).
+pub const MAX_IPC_PATH: usize = 107;
+
+/// A fresh directory only this user can enter, for the ipc socket: under `TMPDIR` (the
+/// system temporary directory), or under `/tmp` when the socket path would be too long there.
 fn private_socket_dir() -> Result<PathBuf, ServerError> {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.subsec_nanos())
         .unwrap_or(0);
-    let dir = std::env::temp_dir().join(format!(
-        "capsule-ib-fluid-{}-{}-{nanos:08x}",
+    // as short as the launcher's `mktemp -d capsule-ib.XXXXXX`, unique per process and call
+    let name = format!(
+        "capsule-ib.{:x}{:x}{:x}",
         std::process::id(),
-        SERVERS.fetch_add(1, Ordering::Relaxed)
-    ));
+        SERVERS.fetch_add(1, Ordering::Relaxed),
+        nanos & 0xfff
+    );
+    let mut base = std::env::temp_dir();
+    if base.join(&name).join("fluid.sock").as_os_str().len() > MAX_IPC_PATH {
+        base = PathBuf::from("/tmp");
+    }
+    let dir = base.join(name);
     std::fs::DirBuilder::new()
         .mode(0o700)
         .create(&dir)
@@ -219,12 +230,12 @@ impl FenicsxServer {
                 Ok(())
             });
         }
-        let child = command.spawn().map_err(|source| {
+        let child = command.spawn().map_err(|cause| {
             let _ = std::fs::remove_dir_all(&socket_dir);
             ServerError::Spawn {
                 program: format!("{python} -m fenicsx_fluid.server"),
                 log: log_path.to_path_buf(),
-                source,
+                cause,
             }
         })?;
         Ok(FenicsxServer {

@@ -1,0 +1,184 @@
+"""End to end: ``./launch`` with the FEniCSx server, its teardown on success, failure and
+Ctrl-C, a fluid server that dies or hangs mid-run, and ``capsule cross-check`` on the CI case.
+
+Every test runs real processes (the capsule binary, ``/usr/bin/python3 -m
+fenicsx_fluid.server`` with dolfinx) on ``cases/ci/fig3_coarse.toml`` variants in tmp dirs.
+"Orphan" is checked with ``pgrep -f`` on the test's private TMPDIR, where the launcher puts
+the server's socket directory (so the server's command line names it).
+"""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from conftest import (REPO, CI_CASE, env_for, kill_group, processes_mentioning, read_summary,
+                      read_timeseries, rows_written, wait_for, write_case)
+
+LAUNCH = str(REPO / "launch")
+
+# A run long enough to be interrupted: 2000 steps of the CI case (~1 minute), stopped early.
+LONG = {"end": 2.0, "fields_every": 0, "snapshots_every": 100}
+
+
+def launch(args, env, **kw):
+    return subprocess.Popen([LAUNCH, *map(str, args)], cwd=REPO, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True, **kw)
+
+
+def assert_no_orphans(private_tmp):
+    left = processes_mentioning(private_tmp)
+    assert not left, f"processes left behind: {left}"
+    # the launcher's socket directory (OpenMPI's own session dir ompi.* may stay)
+    sockets = list(private_tmp.glob("capsule-ib.*"))
+    assert not sockets, f"socket directories left behind: {sockets}"
+
+
+def server_pid(private_tmp):
+    pids = [p for p in processes_mentioning(private_tmp)
+            if b"fenicsx_fluid.server" in open(f"/proc/{p}/cmdline", "rb").read()]
+    return pids[0] if pids else None
+
+
+def test_launch_runs_the_ci_case_like_the_rust_run_and_tears_the_server_down(
+        capsule_bin, private_tmp, tmp_path):
+    env = env_for(capsule_bin, private_tmp)
+    out_f, out_r = tmp_path / "fenicsx", tmp_path / "rust"
+    proc = launch([CI_CASE, "--out", out_f], env)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    subprocess.run([capsule_bin, "run", CI_CASE, "--fluid", "rust", "--out", out_r, "--quiet"],
+                   check=True, capture_output=True)
+    assert_no_orphans(private_tmp)
+
+    sf, sr = read_summary(out_f), read_summary(out_r)
+    assert sf["complete"] and sr["complete"] and sf["error"] is None
+    assert sf["fluid"].startswith("fenicsx") and sr["fluid"].startswith("rust")
+    assert sf["steps"] == sr["steps"] == 30
+    tf, tr = read_timeseries(out_f), read_timeseries(out_r)
+    assert len(tf) == len(tr) == 31 and [r["step"] for r in tf] == list(range(31))
+    # the same physics: the inlet pressure of every row to 1e-9 (cross-check tightens it)
+    for a, b in zip(tf, tr):
+        assert abs(a["inlet_pressure_pa"] - b["inlet_pressure_pa"]) <= 1e-9 * abs(b["inlet_pressure_pa"]) + 1e-15
+    names = lambda d: sorted(p.name for p in (d / "membrane").iterdir())
+    assert names(out_f) == names(out_r) and "membrane_000030.csv" in names(out_f)
+    assert any((out_f / "fields").iterdir()) and any((out_r / "fields").iterdir())
+    log = (out_f / "fluid.log").read_text()
+    assert "shutdown after" in log, log
+
+
+def test_launch_tears_the_server_down_after_a_run_that_fails(capsule_bin, private_tmp, tmp_path):
+    # One fixed-point iteration to a tolerance it cannot reach, no retries: step 1 fails,
+    # after the steady solve, the start-up probe and the initialisation went through.
+    case = write_case(tmp_path / "fails.toml", append=(
+        "\n[coupling]\nscheme = \"constant\"\ntolerance = 1.0e-14\nmax_iterations = 1\n"
+        "relaxation = 0.5\nmax_retries = 0\n"))
+    out = tmp_path / "run"
+    proc = launch([case, "--out", out], env_for(capsule_bin, private_tmp))
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 2, stderr
+    summary = read_summary(out)
+    assert summary["complete"] is False and summary["error"], summary
+    assert "step 1" in summary["error"] or "converge" in summary["error"], summary["error"]
+    assert summary["single_phase_pressure_pa"] > 0
+    read_timeseries(out)
+    assert_no_orphans(private_tmp)
+
+
+def test_sigint_to_the_launcher_stops_everything(capsule_bin, private_tmp, tmp_path):
+    case = write_case(tmp_path / "long.toml", **LONG)
+    out = tmp_path / "run"
+    proc = launch([case, "--out", out], env_for(capsule_bin, private_tmp))
+    try:
+        wait_for(lambda: rows_written(out) >= 3, 90, "the run to start")
+        assert server_pid(private_tmp), "no fluid server running"
+        os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C on the terminal does
+        proc.communicate(timeout=20)
+    finally:
+        kill_group(proc)
+    assert proc.returncode == 130
+    assert_no_orphans(private_tmp)
+    assert read_summary(out)["complete"] is False
+    assert len(read_timeseries(out)) >= 3
+
+
+def test_a_killed_fluid_server_stops_the_run_within_10_s(capsule_bin, private_tmp, tmp_path):
+    case = write_case(tmp_path / "long.toml", **LONG)
+    out = tmp_path / "run"
+    proc = launch([case, "--out", out], env_for(capsule_bin, private_tmp))
+    try:
+        wait_for(lambda: rows_written(out) >= 3, 90, "the run to start")
+        os.kill(server_pid(private_tmp), signal.SIGKILL)
+        killed = time.monotonic()
+        _, stderr = proc.communicate(timeout=30)
+        elapsed = time.monotonic() - killed
+    finally:
+        kill_group(proc)
+    assert elapsed < 10, elapsed
+    assert proc.returncode == 2, stderr
+    assert str(out / "fluid.log") in stderr, stderr
+    assert "fluid server" in stderr and ("exited" in stderr or "gone" in stderr or "closed" in stderr), stderr
+    summary = read_summary(out)
+    assert summary["complete"] is False and "fluid" in summary["error"], summary
+    rows = read_timeseries(out)
+    assert len(rows) >= 3 and rows[-1]["step"] == len(rows) - 1
+    assert_no_orphans(private_tmp)
+
+
+def test_a_hung_fluid_server_stops_the_run_after_the_fluid_timeout(capsule_bin, private_tmp, tmp_path):
+    case = write_case(tmp_path / "long.toml", **LONG)
+    out = tmp_path / "run"
+    proc = launch([case, "--out", out, "--fluid-timeout", 3], env_for(capsule_bin, private_tmp))
+    try:
+        wait_for(lambda: rows_written(out) >= 3, 90, "the run to start")
+        os.kill(server_pid(private_tmp), signal.SIGSTOP)  # alive, but never answers
+        stopped = time.monotonic()
+        _, stderr = proc.communicate(timeout=40)
+        elapsed = time.monotonic() - stopped
+    finally:
+        kill_group(proc)
+    assert proc.returncode == 2, stderr
+    # 3 s of timeout, then the launcher's SIGTERM grace (5 s) before SIGKILL of the stopped server
+    assert elapsed < 10, elapsed
+    assert "no reply" in stderr and str(out / "fluid.log") in stderr, stderr
+    assert read_summary(out)["complete"] is False
+    read_timeseries(out)
+    assert_no_orphans(private_tmp)
+
+
+@pytest.mark.parametrize("discretisation", ["q2-p1disc", "q2-q1"])
+def test_cross_check_of_the_ci_case(capsule_bin, private_tmp, tmp_path, discretisation):
+    case = write_case(tmp_path / f"{discretisation}.toml", discretisation=discretisation)
+    out = tmp_path / "cc"
+    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
+                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
+                         timeout=180)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "cross-check passed" in run.stdout
+    report = json.loads((out / "cross_check.json").read_text())
+    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    assert got["single-phase ΔP"] <= 1e-8
+    assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6
+    assert set(got) >= {"area", "front x", "rear x", "peak time", "membrane positions"}
+    assert all(c["passed"] for c in report["comparisons"]) and report["passed"]
+    # the two runs really used the two fluids and this discretisation
+    for which in ("rust", "fenicsx"):
+        assert read_summary(out / which)["fluid"] == f"{which} {discretisation}"
+    assert_no_orphans(private_tmp)
+
+
+def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_path):
+    out = tmp_path / "cc"
+    run = subprocess.run([capsule_bin, "cross-check", CI_CASE, "--out", out, "--quiet",
+                          "--tolerance-pressure", "1e-300"],
+                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
+                         timeout=180)
+    assert run.returncode == 1, run.stdout + run.stderr
+    assert "FAIL" in run.stdout and "cross-check FAILED" in run.stdout
+    report = json.loads((out / "cross_check.json").read_text())
+    assert not report["passed"]
+    assert_no_orphans(private_tmp)
