@@ -1,7 +1,14 @@
-//! Benchmark of the Rust fluid on the paper's 27×243 seed mesh (both discretisations):
-//! assembly of the unsteady Stokes operator (dt = 1e-3), symbolic and numeric `LDLᵀ`, one
-//! back-solve (with the residual check the solver always does, and without), point
-//! spreading + sampling of 238 points, and a full trial step. Medians of 5.
+//! Benchmark of the Rust fluid on the paper's 27×243 seed mesh (both discretisations), every
+//! figure a median of 5 on one core:
+//! - the unsteady Stokes operator (dt = 1e-3): assembly, then for the two elimination orders
+//!   of [`capsule_fluid::ordering`] side by side — every pressure after all its cells'
+//!   velocities (old) and the P1disc slopes after `SLOPES_AFTER` velocities (new; the same
+//!   order for Q2–Q1) — the `LDLᵀ` factor entries, symbolic and numeric factorisation, one
+//!   back-solve without refinement and its relative residual, and the checked solve;
+//! - the semi-implicit `inertia = full` operator (Oseen, w = the steady Stokes flow): numeric
+//!   LU (symbolic part reused) and one back-solve;
+//! - point spreading + sampling of 238 points, and trial steps: `unsteady` (factor cached),
+//!   `full` first trial of a step (assembly + LU + solve) and further trials (one solve).
 //!
 //! `cargo run --release -p capsule-fluid --example bench_fluid`
 
@@ -10,6 +17,7 @@ use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::assembly::{Convection, OperatorSpec};
 use capsule_fluid::linear::{Factorised, Symbolic};
+use capsule_fluid::ordering::{saddle_point_order_with, SLOPES_AFTER};
 use capsule_fluid::points::PointSet;
 use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use std::time::Instant;
@@ -27,6 +35,19 @@ fn median<T>(mut f: impl FnMut() -> T) -> (f64, T) {
     (times[2], last.unwrap())
 }
 
+fn settings(pressure: PressureSpace, inertia: Inertia) -> FluidSettings {
+    FluidSettings {
+        density: 1000.0,
+        viscosity: 1e-3,
+        pressure,
+        viscous_form: ViscousForm::Gradient,
+        inertia,
+        time_scheme: TimeScheme::Bdf1,
+        mean_velocity: 1e-3,
+        newton: NewtonSettings::default(),
+    }
+}
+
 fn main() {
     let channel = Channel {
         hs: 0.5e-3,
@@ -34,74 +55,88 @@ fn main() {
         length: 4.5e-3,
     };
     let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 243, ny: 27 });
-    println!("27×243 seed mesh, unsteady Stokes operator at dt = 1e-3, medians of 5 (one core)");
-    println!(
-        "{:<10} {:>8} {:>10} {:>10} {:>10} {:>10} {:>11} {:>11} {:>12} {:>11}",
-        "space",
-        "unknowns",
-        "L nnz",
-        "assemble",
-        "symbolic",
-        "numeric",
-        "back-solve",
-        "checked",
-        "238 pts",
-        "trial step"
-    );
+    println!("27×243 seed mesh, dt = 1e-3, medians of 5 (one core)");
+    // 238 points on a half circle (radius 0.35045 mm at x = 0.75 mm).
+    let pts: Vec<[f64; 2]> = (0..238)
+        .map(|k| {
+            let th = std::f64::consts::PI * k as f64 / 237.0;
+            [0.75e-3 + 0.35045e-3 * th.cos(), 0.35045e-3 * th.sin()]
+        })
+        .collect();
+    let forces: Vec<[f64; 2]> = pts.iter().map(|p| [p[1] * 1e-3, -p[0] * 1e-3]).collect();
     for pressure in [PressureSpace::P1Disc, PressureSpace::Q1] {
-        let settings = FluidSettings {
-            density: 1000.0,
-            viscosity: 1e-3,
-            pressure,
-            viscous_form: ViscousForm::Gradient,
-            inertia: Inertia::Unsteady,
-            time_scheme: TimeScheme::Bdf1,
-            mean_velocity: 1e-3,
-            newton: NewtonSettings::default(),
-        };
-        let mut flow = ChannelFlow::new(&mesh, settings).unwrap();
+        let mut flow = ChannelFlow::new(&mesh, settings(pressure, Inertia::Unsteady)).unwrap();
         let a = &flow.assembler;
         let n = a.dofs.len();
         let mut signs = vec![1i8; n];
         for k in 0..a.dofs.pressure_dofs {
             signs[a.dofs.pressure_dof(k)] = -1;
         }
+        let mass = 1000.0 * channel.hs * channel.hs / 1e-3 / 1e-3;
         let spec = OperatorSpec {
-            mass: 1000.0 * channel.hs * channel.hs / 1e-3 / 1e-3,
+            mass,
             viscous: ViscousForm::Gradient,
             convection: Convection::None,
         };
         let pattern = a.pattern(&flow.constraints, false);
         let (t_asm, op) = median(|| a.assemble_operator(&spec, &flow.constraints, &pattern));
-        let (t_sym, sym) = median(|| {
-            let order = capsule_fluid::ordering::saddle_point_order(a, &flow.constraints).unwrap();
-            Symbolic::ldlt(&op.matrix, Some(&order)).unwrap()
-        });
-        let plain = Symbolic::ldlt(&op.matrix, None).unwrap();
-        let plain_res = Factorised::new(op.matrix.clone(), &plain, &signs).map(|f| {
-            let b: Vec<f64> = (0..n).map(|k| ((k * 7919) % 1000) as f64 * 1e-3).collect();
-            (
-                f.solve_unrefined(&b).1,
-                f.solve(&b).map(|x| f.relative_residual(&x, &b)),
-            )
-        });
-        let (t_num, fact) = median(|| Factorised::new(op.matrix.clone(), &sym, &signs).unwrap());
-        let l_nnz = match &sym {
-            Symbolic::Ldlt(s) => s.len_val(),
-            Symbolic::Lu(_) => 0,
-        };
+        println!("{}: {n} unknowns, assembly {:.3} s", pressure.name(), t_asm);
+        println!(
+            "  {:<34} {:>8} {:>9} {:>9} {:>11} {:>10} {:>10}",
+            "LDLᵀ order", "L nnz", "symbolic", "numeric", "back-solve", "residual", "checked"
+        );
         let b: Vec<f64> = (0..n).map(|k| ((k * 7919) % 1000) as f64 * 1e-3).collect();
-        let (t_solve_chk, x) = median(|| fact.solve(&b).unwrap());
-        let res = fact.relative_residual(&x, &b);
-        let (t_solve, (_, res1)) = median(|| fact.solve_unrefined(&b));
-        // 238 points on a half circle (radius 0.35045 mm at x = 0.75 mm).
-        let pts: Vec<[f64; 2]> = (0..238)
-            .map(|k| {
-                let th = std::f64::consts::PI * k as f64 / 237.0;
-                [0.75e-3 + 0.35045e-3 * th.cos(), 0.35045e-3 * th.sin()]
-            })
-            .collect();
-        let forces: Vec<[f64; 2]> = pts.iter().map(|p| [p[1] * 1e-3, -p[0] * 1e-3]).collect();
+        let mut x = Vec::new();
+        for (label, slopes) in [
+            ("pressures after all velocities", usize::MAX),
+            ("P1disc slopes early (new default)", SLOPES_AFTER),
+        ] {
+            let (t_sym, sym) = median(|| {
+                let order = saddle_point_order_with(a, &flow.constraints, slopes).unwrap();
+                Symbolic::ldlt(&op.matrix, Some(&order)).unwrap()
+            });
+            let l_nnz = match &sym {
+                Symbolic::Ldlt(s) => s.len_val(),
+                Symbolic::Lu(_) => 0,
+            };
+            let (t_num, fact) =
+                median(|| Factorised::new(op.matrix.clone(), &sym, &signs).unwrap());
+            let (t_solve, (_, res1)) = median(|| fact.solve_unrefined(&b));
+            let (t_chk, xs) = median(|| fact.solve(&b).unwrap());
+            x = xs;
+            println!(
+                "  {:<34} {:>7.2}M {:>7.3} s {:>7.3} s {:>8.2} ms {:>10.2e} {:>7.2} ms",
+                label,
+                l_nnz as f64 / 1e6,
+                t_sym,
+                t_num,
+                1e3 * t_solve,
+                res1,
+                1e3 * t_chk
+            );
+        }
+        // The semi-implicit (Oseen) operator with w = the steady Stokes flow.
+        let w = flow.solve_steady(&[], &[]).unwrap();
+        let a = &flow.assembler;
+        let c = 1000.0 * channel.hs / 1e-3;
+        let oseen = OperatorSpec {
+            mass,
+            viscous: ViscousForm::Gradient,
+            convection: Convection::Oseen {
+                w: &w,
+                coefficient: c,
+            },
+        };
+        let op_pattern = a.pattern(&flow.constraints, oseen.couples_components());
+        let op = a.assemble_operator(&oseen, &flow.constraints, &op_pattern);
+        let (t_sym, sym) = median(|| Symbolic::lu(&op.matrix).unwrap());
+        let (t_num, lu) = median(|| Factorised::new(op.matrix.clone(), &sym, &signs).unwrap());
+        let (t_solve, (_, res1)) = median(|| lu.solve_unrefined(&b));
+        println!(
+            "  semi-implicit LU (COLAMD): symbolic {t_sym:.3} s, numeric {t_num:.3} s, \
+             back-solve {:.2} ms, residual {res1:.2e}",
+            1e3 * t_solve
+        );
         let (t_pts, _) = median(|| {
             let set = PointSet::locate(&mesh, &a.dofs, &pts).unwrap();
             let mut rhs = vec![0.0; n];
@@ -111,27 +146,22 @@ fn main() {
         flow.set_initial_rest();
         flow.trial_step(1e-3, &pts, &forces).unwrap(); // factorises once
         let (t_step, _) = median(|| flow.trial_step(1e-3, &pts, &forces).unwrap());
+        let mut full = ChannelFlow::new(&mesh, settings(pressure, Inertia::Full)).unwrap();
+        full.set_initial_steady().unwrap();
+        full.trial_step(1e-3, &pts, &forces).unwrap(); // symbolic LU
+        full.commit().unwrap();
+        let (t_first, _) = median(|| {
+            full.commit().ok(); // every trial a new step (commit needs a trial: first is one)
+            full.trial_step(1e-3, &pts, &forces).unwrap()
+        });
+        let (t_again, _) = median(|| full.trial_step(1e-3, &pts, &forces).unwrap());
         println!(
-            "{:<10} {:>8} {:>9.2}M {:>9.3}s {:>9.3}s {:>9.3}s {:>9.2}ms {:>9.2}ms {:>10.3}ms {:>9.2}ms",
-            pressure.name(),
-            n,
-            l_nnz as f64 / 1e6,
-            t_asm,
-            t_sym,
-            t_num,
-            1e3 * t_solve,
-            1e3 * t_solve_chk,
+            "  238 points spread+sample {:.3} ms; trial step: unsteady {:.2} ms, full first \
+             trial of a step {:.3} s, full further trials {:.2} ms",
             1e3 * t_pts,
-            1e3 * t_step
-        );
-        println!(
-            "           relative residual: one back-solve {res1:.2e}, checked solve {res:.2e}; \
-             plain AMD instead: {}",
-            match plain_res {
-                Ok((r1, Ok(r))) => format!("one back-solve {r1:.2e}, after refinement {r:.2e}"),
-                Ok((r1, Err(e))) => format!("one back-solve {r1:.2e}, {e}"),
-                Err(e) => e.to_string(),
-            }
+            1e3 * t_step,
+            t_first,
+            1e3 * t_again
         );
     }
 }

@@ -1,12 +1,13 @@
 //! Sparse direct solvers (faer 0.24) for the constrained saddle-point systems.
 //!
-//! - Symmetric indefinite systems (Stokes, unsteady Stokes, explicit convection): sparse
+//! - Symmetric indefinite systems (Stokes, unsteady Stokes): sparse
 //!   `LDLᵀ` in the saddle-point order of [`crate::ordering`] (AMD on the velocities, each
 //!   pressure after its cells' velocities) with signed dynamic regularisation (+1 expected on velocity and
 //!   constrained rows, −1 on pressure rows; pivots that are tiny or of the wrong sign become
 //!   `±δ`, δ = 1e-14, DESIGN §5). The symbolic factorisation depends only on the pattern and
 //!   is shared between the operators of different time steps.
-//! - Unsymmetric systems (Newton/Oseen convection): sparse LU, symbolic part reused.
+//! - Unsymmetric systems (Newton, and the semi-implicit Oseen step of `inertia = full`):
+//!   sparse LU with partial pivoting (faer's COLAMD column order), symbolic part reused.
 //!
 //! Every solve checks its relative residual `‖Ax − b‖/‖b‖`; above the tolerance it tries up
 //! to three steps of iterative refinement, then returns an error instead of a bad answer.
