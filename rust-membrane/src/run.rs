@@ -586,6 +586,9 @@ fn time_loop(
         summary.record_pressure(t, p);
         summary.area_drift.record(r.area, area0);
 
+        let front = front_x(&x);
+        let outlet_margin = case.channel.length / case.mesh.nx as f64;
+        let leaving = front >= case.channel.length - outlet_margin;
         let every = |n: usize| n > 0 && step % n == 0;
         if every(case.output.snapshots_every) {
             output::write_snapshot(&snapshots, step, t, &membrane, &x)?;
@@ -626,6 +629,21 @@ fn time_loop(
             eprint!(
                 "\rstep {step:>7}  t = {t:.5} s  ΔP = {p:.6} Pa  iterations {iterations:>3}  residual {residual:.1e}   "
             );
+        }
+        if leaving {
+            // The next step would carry membrane points out through the outlet, where the
+            // fluid has no cells: the capsule has passed the channel, the run is over.
+            summary.ended_early = Some(format!(
+                "the capsule's front reached x = {front:.6e} m, within one cell ({outlet_margin:.3e} m) \
+                 of the outlet, at t = {t:.6e} s"
+            ));
+            if options.progress {
+                eprintln!(
+                    "\n{}: stopping",
+                    summary.ended_early.as_deref().unwrap_or_default()
+                );
+            }
+            break;
         }
     }
     if last_snapshot != step {

@@ -61,6 +61,10 @@ pub struct Summary {
     pub max_coupling_iterations: usize,
     /// Time reached (s).
     pub t_s: f64,
+    /// Why the run ended before `time.end`, when it did without an error (the capsule's
+    /// front reached the last cell column before the outlet).
+    #[serde(default)]
+    pub ended_early: Option<String>,
     pub wall_time_s: f64,
     /// The resolved case.
     pub settings: serde_json::Value,
@@ -87,6 +91,7 @@ impl Summary {
             mean_coupling_iterations: None,
             max_coupling_iterations: 0,
             t_s: 0.0,
+            ended_early: None,
             wall_time_s: 0.0,
             settings: serde_json::to_value(case).unwrap_or(serde_json::Value::Null),
         }

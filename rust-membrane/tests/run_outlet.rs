@@ -1,0 +1,39 @@
+//! A capsule carried to the outlet ends the run cleanly (complete, with the reason), before a
+//! membrane point can leave the fluid through the outlet.
+
+#[path = "coupling_common.rs"]
+mod common;
+
+use capsule_membrane::fluid::fake::{FakeFluid, FakeFluidParams};
+use capsule_membrane::run::run_case;
+use common::*;
+use nalgebra::Vector2;
+
+#[test]
+fn a_capsule_reaching_the_outlet_ends_the_run_complete_with_the_reason() {
+    let dir = scratch_dir("outlet");
+    // 0.1 mm per step: the front (at centre_x + a) reaches the last cell column in a few
+    // dozen of the 200 steps the case asks for.
+    let mut case = seed_case(24, 1e-3, 200, &dir);
+    case.flow.initial = capsule_case::case::InitialFlow::Steady;
+    let mut fluid = FakeFluid::new(FakeFluidParams {
+        translation: Vector2::new(0.1, 0.0),
+        mobility: 0.0,
+        single_phase_pressure: 0.25,
+        pressure_per_force: 0.0,
+        startup: None,
+    });
+    let summary = run_case(&case, &mut fluid, &dir, false).unwrap();
+    let capsule = case.capsule.unwrap();
+    let last_column = case.channel.length - case.channel.length / case.mesh.nx as f64;
+    let front0 = capsule.centre_x + capsule.radius;
+    let expected_steps = ((last_column - front0) / 1e-4).ceil() as usize;
+    assert!(summary.complete, "{:?}", summary.error);
+    assert_eq!(summary.steps, expected_steps);
+    let why = summary.ended_early.expect("the reason is recorded");
+    assert!(why.contains("outlet"), "{why}");
+    let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    assert!(json.contains("\"ended_early\""), "{json}");
+    // The last accepted front is inside the channel.
+    assert!(summary.t_s < 200.0 * 1e-3);
+}
