@@ -182,3 +182,25 @@ def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_p
     report = json.loads((out / "cross_check.json").read_text())
     assert not report["passed"]
     assert_no_orphans(private_tmp)
+
+
+def test_sigint_to_cross_check_leaves_no_fluid_server(capsule_bin, private_tmp, tmp_path):
+    # capsule itself spawned the server (fluid::server_process): Ctrl-C kills capsule without
+    # destructors; the server, in its own process group, must still go (PR_SET_PDEATHSIG).
+    case = write_case(tmp_path / "long.toml", end=0.1, fields_every=0, snapshots_every=100)
+    out = tmp_path / "cc"
+    proc = subprocess.Popen([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
+                            env=env_for(capsule_bin, private_tmp), start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        wait_for(lambda: rows_written(out / "fenicsx") >= 3, 120, "the fenicsx run to start")
+        assert server_pid(private_tmp), "no fluid server running"
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.communicate(timeout=20)
+        wait_for(lambda: not processes_mentioning(private_tmp), 8, "the server to exit")
+    finally:
+        kill_group(proc)
+        for p in processes_mentioning(private_tmp):
+            os.kill(p, signal.SIGKILL)
+    assert proc.returncode == -signal.SIGINT
+    assert read_summary(out / "fenicsx")["complete"] is False
