@@ -13,11 +13,14 @@ rest, as the paper, with the start-up excluded from the peak by `capsule run`'s 
 references (:func:`richardson`) are stated in the table:
 
 - space: the mesh series nx×ny = 81×9, 122×14, 162×18, 243×27 with 80, 120, 160, 238 points
-  (spacing ≈ 0.6 × the smallest cell), at dt = 1 ms, extrapolated from its three finest
-  members with the observed order;
+  (spacing ≈ 0.6 × the smallest cell), at dt = 1 ms, without and with the area correction.
+  Neither series converges cleanly enough for Richardson (reported anyway); they approach the
+  limit from opposite sides, so the reference is the midpoint of the two finest, with half
+  their gap as its uncertainty;
 - time: dt = 2, 1, 0.5, 0.25 ms on 81×9, extrapolated the same way.
 A setting's error is |peak − reference| / reference, with the reference of the series it
-belongs to (space for everything at dt = 1 ms; time for the dt series).
+belongs to (space for everything at dt = 1 ms; time — the dt error alone on 81×9 — for the dt
+series).
 """
 
 import argparse
@@ -45,7 +48,7 @@ SERIES = {
     "area_correction": [(f"area_correction_mesh={nx}x{ny}", {"capsule.area_correction": True,
                                                             "mesh.nx": nx, "mesh.ny": ny,
                                                             "capsule.points": pts})
-                        for nx, ny, pts in MESHES[:3]],
+                        for nx, ny, pts in MESHES],
 }
 
 
@@ -110,19 +113,35 @@ def report(args):
                if r["class"] in ("converged", "recovered")]
     by = {r["run"]: r for r in records}
     mesh = [by[rid] for rid, _ in SERIES["mesh"] if rid in by]
+    corrected = [by[rid] for rid, _ in SERIES["area_correction"] if rid in by]
     dts = [by[rid] for rid, _ in SERIES["dt"] if rid in by]
     lines = []
     ref_space = ref_time = math.nan
-    if len(mesh) >= 3:
-        h = [81 / value(r, "mesh.nx") for r in mesh]
-        ref_space, p_space = richardson(h, [r["peak_pressure_pa"] for r in mesh])
-        lines.append(f"Space reference (Richardson, the three finest of the mesh series, h = "
-                     f"81/nx): peak ΔP* = {ref_space:.6f} Pa, observed order {p_space:.2f}.")
-    if not math.isfinite(ref_space) and mesh:
+    # Space reference. Without the area correction the peak converges from below (the capsule
+    # loses area, O(h)); with it, from above; neither series' differences shrink cleanly enough
+    # for Richardson (reported anyway). On the finest mesh both were run on, the two bracket the
+    # limit: the reference is the bracket's midpoint, its uncertainty half the bracket.
+    ref_unc = math.nan
+    for name, series in (("area-corrected mesh series", corrected), ("mesh series", mesh)):
+        if len(series) >= 3:
+            h = [81 / value(r, "mesh.nx") for r in series]
+            q_star, order = richardson(h, [r["peak_pressure_pa"] for r in series])
+            lines.append(f"Richardson on the {name} (three finest, h = 81/nx): peak ΔP* = "
+                         f"{q_star:.6f} Pa, observed order {order:.2f}" +
+                         (" (no order fits)." if not math.isfinite(q_star) else "."))
+    common = [(m, c) for m in mesh for c in corrected
+              if value(m, "mesh.nx") == value(c, "mesh.nx")]
+    if common:
+        m, c = max(common, key=lambda mc: value(mc[0], "mesh.nx"))
+        lo, hi = sorted((m["peak_pressure_pa"], c["peak_pressure_pa"]))
+        ref_space, ref_unc = 0.5 * (lo + hi), 0.5 * (hi - lo) / (0.5 * (lo + hi))
+        lines.append(f"**Space reference**: the midpoint of the bracket [{lo:.6f}, {hi:.6f}] Pa "
+                     f"of the uncorrected and the area-corrected runs on "
+                     f"{value(m, 'mesh.nx')}×{value(m, 'mesh.ny')}: {ref_space:.6f} Pa "
+                     f"± {ref_unc:.1e} (relative). Errors below that are not resolved.")
+    elif mesh:
         ref_space = mesh[-1]["peak_pressure_pa"]
-        lines.append(f"Space reference: the finest run {mesh[-1]['run']} "
-                     f"({ref_space:.6f} Pa; Richardson not applicable: the differences do not "
-                     "shrink monotonically).")
+        lines.append(f"Space reference: the finest run {mesh[-1]['run']} ({ref_space:.6f} Pa).")
     if len(dts) >= 3:
         ref_time, p_time = richardson([value(r, "time.dt") for r in dts],
                                       [r["peak_pressure_pa"] for r in dts])
@@ -143,7 +162,10 @@ def report(args):
     lines.append("")
     for level in (1e-2, 1e-3, 1e-4):
         ok = [r for r in records if r["series"] != "dt" and r["rel_error"] <= level]
-        if ok:
+        if math.isfinite(ref_unc) and level < ref_unc:
+            lines.append(f"- {level:.0e}: not resolvable here (the reference is known to "
+                         f"{ref_unc:.1e})")
+        elif ok:
             best = min(ok, key=lambda r: r["wall_time_s"])
             lines.append(f"- {level:.0e}: cheapest run within it: {best['run']} "
                          f"({best['wall_time_s']:.1f} s, error {best['rel_error']:.1e})")
@@ -171,8 +193,12 @@ def report(args):
                             xytext=(3, 3), textcoords="offset points")
         for level in (1e-2, 1e-3, 1e-4):
             ax.axhline(level, color="gray", lw=0.5)
+        if math.isfinite(ref_unc):
+            ax.axhspan(1e-5, ref_unc, color="orange", alpha=0.15,
+                       label=f"below the reference's uncertainty ({ref_unc:.1e})")
         ax.set_xlabel("wall time (s), 2 cores shared, " + args.load)
         ax.set_ylabel("|peak ΔP − reference| / reference")
+        ax.set_ylim(1e-5, 0.2)
         ax.set_title("coarse Fig. 3 to t = 0.9 s: error vs cost", fontsize=9)
         ax.legend(fontsize=7)
         fig.tight_layout()
