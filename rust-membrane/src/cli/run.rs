@@ -4,7 +4,10 @@
 //! - `--fluid rust`: the in-process FEM solver (`fluid::rust_fem::RustFem`).
 //! - `--fluid fenicsx`: the FEniCSx server over ZeroMQ at `--endpoint` (the `launch` script
 //!   starts it and passes `--endpoint`, `--fluid-pid`, `--fluid-log`; the mesh the server
-//!   reads is `--mesh-dir`, by default `OUT/mesh`, where `launch` writes it).
+//!   reads is `--mesh-dir`, by default `OUT/mesh`, where `launch` writes it). Without
+//!   `--endpoint`, `capsule` starts the server itself (`fluid::server_process`, under
+//!   `mpirun -n K` with `--np K`), writes the mesh if it is missing, logs the server to
+//!   `--fluid-log` (default `OUT/fluid.log`) and tears it down when the run ends.
 //!
 //! - `--restart RUN_DIR`: continue the run in RUN_DIR from its last checkpoint
 //!   (`run::checkpoint`); a checkpoint of another case (hash of the case text) or fluid, or
@@ -19,6 +22,7 @@
 use anyhow::Context;
 use capsule_case::case::Case;
 use capsule_membrane::fluid::rust_fem::RustFem;
+use capsule_membrane::fluid::server_process::FenicsxServer;
 use capsule_membrane::fluid::zmq_client::{ClientOptions, Pid, Recording, ZmqFluid};
 use capsule_membrane::fluid::FluidSolver;
 use capsule_membrane::run::checkpoint::case_hash;
@@ -51,6 +55,9 @@ pub struct RunArgs {
     /// Mesh directory the server reads (`capsule mesh CASE -o DIR`); default `OUT/mesh`.
     #[arg(long)]
     pub mesh_dir: Option<PathBuf>,
+    /// MPI ranks of the FEniCSx server that `capsule` starts itself (no `--endpoint`).
+    #[arg(long, default_value_t = 1)]
+    pub np: usize,
     /// Pid of the fluid server, to notice at once when it dies.
     #[arg(long)]
     pub fluid_pid: Option<u32>,
@@ -139,17 +146,51 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<()> {
             }
         }
         FluidKind::Fenicsx => {
-            let endpoint = args.endpoint.as_deref().with_context(|| {
-                "--fluid fenicsx needs --endpoint ADDR of a running fluid server \
-                 (./launch CASE starts one and passes it)"
-            })?;
             let mesh_dir = args.mesh_dir.clone().unwrap_or_else(|| dir.join("mesh"));
+            // Without an endpoint, start (and own) the server; it stops when `server` drops.
+            let server = match &args.endpoint {
+                Some(_) => None,
+                None => {
+                    if !mesh_dir.join("mesh.msh").exists() {
+                        std::fs::create_dir_all(&mesh_dir)
+                            .with_context(|| format!("creating {}", mesh_dir.display()))?;
+                        case.quad_mesh().write_msh(&mesh_dir.join("mesh.msh"))?;
+                    }
+                    std::fs::create_dir_all(&dir)
+                        .with_context(|| format!("creating {}", dir.display()))?;
+                    let log = args
+                        .fluid_log
+                        .clone()
+                        .unwrap_or_else(|| dir.join("fluid.log"));
+                    let server = FenicsxServer::spawn(&args.case, &mesh_dir, &log, args.np)
+                        .map_err(anyhow::Error::from)
+                        .with_context(|| {
+                            format!("starting the FEniCSx server (its log: {})", log.display())
+                        })?;
+                    Some((server, log))
+                }
+            };
+            let endpoint = match (&args.endpoint, &server) {
+                (Some(endpoint), _) => endpoint.clone(),
+                (None, Some((server, _))) => server.endpoint().to_string(),
+                (None, None) => unreachable!("a server is started when no endpoint is given"),
+            };
+            let endpoint = endpoint.as_str();
+            let liveness = match (&args.fluid_pid, &server) {
+                (Some(pid), _) => Some(Pid(*pid)),
+                (None, Some((server, _))) => Some(server.liveness()),
+                (None, None) => None,
+            };
             let client = ClientOptions {
                 timeout: Duration::from_secs_f64(args.fluid_timeout),
-                liveness: args.fluid_pid.map(|p| Box::new(Pid(p)) as _),
+                liveness: liveness.map(|p| Box::new(p) as _),
                 record: args.record.clone(),
             };
-            let context = fenicsx_context(endpoint, args.fluid_log.as_deref());
+            let log = args
+                .fluid_log
+                .clone()
+                .or(server.as_ref().map(|(_, log)| log.clone()));
+            let context = fenicsx_context(endpoint, log.as_deref());
             let mut fluid = ZmqFluid::connect_with(endpoint, &args.case, &mesh_dir, client)
                 .map_err(anyhow::Error::from)
                 .with_context(|| context.clone())?;
