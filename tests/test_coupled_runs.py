@@ -129,12 +129,15 @@ def test_a_killed_fluid_server_stops_the_run_within_10_s(capsule_bin, private_tm
     assert_no_orphans(private_tmp)
 
 
-def test_a_hung_fluid_server_stops_the_run_after_the_fluid_timeout(capsule_bin, private_tmp, tmp_path):
+def test_a_hung_fluid_server_stops_the_run_within_10_s(capsule_bin, private_tmp, tmp_path):
+    # No --fluid-timeout: the client's deadline for a reply adapts to the replies seen so
+    # far (20x the slowest solve_step, at least 5 s), so a server that is alive but never
+    # answers is caught within seconds, not after the 600 s overall timeout.
     case = write_case(tmp_path / "long.toml", **LONG)
     out = tmp_path / "run"
-    proc = launch([case, "--out", out, "--fluid-timeout", 3], env_for(capsule_bin, private_tmp))
+    proc = launch([case, "--out", out], env_for(capsule_bin, private_tmp))
     try:
-        wait_for(lambda: rows_written(out) >= 3, 90, "the run to start")
+        wait_for(lambda: rows_written(out) >= 5, 90, "the run to start")
         os.kill(server_pid(private_tmp), signal.SIGSTOP)  # alive, but never answers
         stopped = time.monotonic()
         _, stderr = proc.communicate(timeout=40)
@@ -142,9 +145,8 @@ def test_a_hung_fluid_server_stops_the_run_after_the_fluid_timeout(capsule_bin, 
     finally:
         kill_group(proc)
     assert proc.returncode == 2, stderr
-    # 3 s of timeout, then the launcher's SIGTERM grace (5 s) before SIGKILL of the stopped server
     assert elapsed < 10, elapsed
-    assert "no reply" in stderr and str(out / "fluid.log") in stderr, stderr
+    assert "no reply" in stderr and "slowest" in stderr and str(out / "fluid.log") in stderr, stderr
     assert read_summary(out)["complete"] is False
     read_timeseries(out)
     assert_no_orphans(private_tmp)

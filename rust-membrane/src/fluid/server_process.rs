@@ -285,6 +285,8 @@ impl FenicsxServer {
         self.wait_for_exit(timeout);
         if self.status.is_none() || self.group_alive() {
             self.signal_group(libc::SIGTERM);
+            // A stopped (SIGSTOP) server only acts on SIGTERM once it runs again.
+            self.signal_group(libc::SIGCONT);
             self.wait_for_exit(STOP_GRACE);
         }
         if self.group_alive() {

@@ -7,8 +7,13 @@
 //! event: the server closed the connection, i.e. its process is gone), an optional
 //! [`PeerLiveness`] check (the server's child process or pid), and the overall timeout. A
 //! dead server is reported as [`FluidError::Peer`] within a slice or two, while a long solve
-//! still gets the whole timeout. After a `Peer` error the socket is unusable and every
-//! further call fails the same way.
+//! still gets the whole timeout. A server that is alive but hangs (deadlocked, stopped) is
+//! caught by the reply deadline: once a message type has been answered
+//! [`HANG_WARMUP`] times, its deadline is [`HANG_FACTOR`] × the slowest of those replies,
+//! at least [`HANG_FLOOR`] and at most the overall timeout — so a hung `solve_step` on the
+//! paper mesh (replies of ~0.05–1.5 s) is reported within seconds, while the first,
+//! JIT-compiling replies get the whole timeout. After a `Peer` error the socket is unusable
+//! and every further call fails the same way.
 //!
 //! `--record FILE` ([`ClientOptions::record`]) appends every frame sent and received to a
 //! recording (`capsule_protocol::record`); [`Recording`] writes the same recording for any
@@ -32,6 +37,12 @@ use std::time::{Duration, Instant};
 
 /// Length of one wait between checks of the peer's health.
 pub const POLL_SLICE: Duration = Duration::from_millis(100);
+/// Replies of one message type seen before its deadline adapts to them.
+pub const HANG_WARMUP: u32 = 3;
+/// Deadline of a warmed-up message type, as a multiple of its slowest reply.
+pub const HANG_FACTOR: f64 = 20.0;
+/// The shortest adapted deadline.
+pub const HANG_FLOOR: Duration = Duration::from_secs(5);
 
 /// How the client waits and what it records.
 pub struct ClientOptions {
@@ -66,6 +77,8 @@ pub struct ZmqFluid {
     /// Why the connection is unusable (set on a timeout, a dead peer, a garbled reply).
     broken: Option<String>,
     shut_down: bool,
+    /// Per message type: replies seen and the slowest of them (the adaptive deadline).
+    replies: std::collections::HashMap<String, (u32, Duration)>,
 }
 
 static MONITORS: AtomicUsize = AtomicUsize::new(0);
@@ -148,6 +161,7 @@ impl ZmqFluid {
             server: String::new(),
             broken: None,
             shut_down: false,
+            replies: std::collections::HashMap::new(),
         };
         let hello = Message::Hello {
             peer: format!("capsule-membrane {}", env!("CARGO_PKG_VERSION")),
@@ -231,15 +245,30 @@ impl ZmqFluid {
         FluidError::Peer(why)
     }
 
+    /// How long a reply to `kind` may take (see the module doc), and why.
+    fn deadline(&self, kind: &str) -> (Duration, Option<Duration>) {
+        match self.replies.get(kind) {
+            Some(&(seen, slowest)) if seen >= HANG_WARMUP => {
+                let adapted = slowest.mul_f64(HANG_FACTOR).max(HANG_FLOOR);
+                (adapted.min(self.options.timeout), Some(slowest))
+            }
+            _ => (self.options.timeout, None),
+        }
+    }
+
     fn receive(&mut self, kind: &str) -> Result<Vec<Vec<u8>>, FluidError> {
         let started = Instant::now();
+        let (deadline, slowest) = self.deadline(kind);
         loop {
             let slice = POLL_SLICE.as_millis() as i64;
             match self.socket.poll(zmq::POLLIN, slice) {
                 Ok(n) if n > 0 => {
+                    let entry = self.replies.entry(kind.to_string()).or_default();
+                    entry.0 += 1;
+                    entry.1 = entry.1.max(started.elapsed());
                     return self.socket.recv_multipart(0).map_err(|e| {
                         self.fail(format!("receiving the reply to `{kind}` failed: {e}"))
-                    })
+                    });
                 }
                 Ok(_) => {}
                 Err(zmq::Error::EINTR) => {}
@@ -249,9 +278,16 @@ impl ZmqFluid {
                 return Err(self.fail(format!("{why}, while waiting for the reply to `{kind}`")));
             }
             let waited = started.elapsed();
-            if waited >= self.options.timeout {
+            if waited >= deadline {
+                let why = match slowest {
+                    Some(slowest) => format!(
+                        "{HANG_FACTOR}× the slowest `{kind}` reply so far ({:.3} s)",
+                        slowest.as_secs_f64()
+                    ),
+                    None => "the fluid timeout".to_string(),
+                };
                 return Err(self.fail(format!(
-                    "no reply to `{kind}` from {} within {:.1} s (the server hangs or is gone)",
+                    "no reply to `{kind}` from {} within {:.1} s, {why}: the server hangs or is gone",
                     self.endpoint,
                     waited.as_secs_f64()
                 )));
