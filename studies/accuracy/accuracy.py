@@ -122,6 +122,7 @@ def report(args):
     # for Richardson (reported anyway). On the finest mesh both were run on, the two bracket the
     # limit: the reference is the bracket's midpoint, its uncertainty half the bracket.
     ref_unc = math.nan
+    bracket = None
     for name, series in (("area-corrected mesh series", corrected), ("mesh series", mesh)):
         if len(series) >= 3:
             h = [81 / value(r, "mesh.nx") for r in series]
@@ -135,6 +136,7 @@ def report(args):
         m, c = max(common, key=lambda mc: value(mc[0], "mesh.nx"))
         lo, hi = sorted((m["peak_pressure_pa"], c["peak_pressure_pa"]))
         ref_space, ref_unc = 0.5 * (lo + hi), 0.5 * (hi - lo) / (0.5 * (lo + hi))
+        bracket = (lo, hi)
         lines.append(f"**Space reference**: the midpoint of the bracket [{lo:.6f}, {hi:.6f}] Pa "
                      f"of the uncorrected and the area-corrected runs on "
                      f"{value(m, 'mesh.nx')}×{value(m, 'mesh.ny')}: {ref_space:.6f} Pa "
@@ -150,25 +152,33 @@ def report(args):
     if not math.isfinite(ref_time) and dts:
         ref_time = dts[-1]["peak_pressure_pa"]
         lines.append(f"Time reference: the smallest dt run ({ref_time:.6f} Pa).")
-    lines += ["", "| series | run | peak ΔP (Pa) | peak t (s) | error vs reference | area drift "
-              "final | mean iter. | wall (s) |", "|---|---|---|---|---|---|---|---|"]
+    lines += ["", "| series | run | peak ΔP (Pa) | peak t (s) | error vs reference | "
+              "worst case in the bracket | area drift final | mean iter. | wall (s) |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for r in records:
         ref = ref_time if r["series"] == "dt" else ref_space
-        r["rel_error"] = abs(r["peak_pressure_pa"] - ref) / ref
-        lines.append(f"| {r['series']} | {r['run']} | {r['peak_pressure_pa']:.6f} | "
-                     f"{r['peak_time_s']:.3f} | {r['rel_error']:.2e} | "
+        q = r["peak_pressure_pa"]
+        r["rel_error"] = abs(q - ref) / ref
+        # If the limit lies in the bracket, a run's error is at most its distance to the
+        # farther end: the figure the accuracy levels below are judged by.
+        r["worst_error"] = (max(abs(q - bracket[0]), abs(q - bracket[1])) / ref
+                            if bracket and r["series"] != "dt" else r["rel_error"])
+        worst = f"{r['worst_error']:.2e}" if r["series"] != "dt" else "(dt only)"
+        lines.append(f"| {r['series']} | {r['run']} | {q:.6f} | "
+                     f"{r['peak_time_s']:.3f} | {r['rel_error']:.2e} | {worst} | "
                      f"{r['area_drift_final']:+.4f} | {r['mean_coupling_iterations']:.2f} | "
                      f"{r['wall_time_s']:.1f} |")
     lines.append("")
     for level in (1e-2, 1e-3, 1e-4):
-        ok = [r for r in records if r["series"] != "dt" and r["rel_error"] <= level]
+        ok = [r for r in records if r["series"] != "dt" and r["worst_error"] <= level]
         if math.isfinite(ref_unc) and level < ref_unc:
             lines.append(f"- {level:.0e}: not resolvable here (the reference is known to "
                          f"{ref_unc:.1e})")
         elif ok:
             best = min(ok, key=lambda r: r["wall_time_s"])
-            lines.append(f"- {level:.0e}: cheapest run within it: {best['run']} "
-                         f"({best['wall_time_s']:.1f} s, error {best['rel_error']:.1e})")
+            lines.append(f"- {level:.0e}: cheapest run certainly within it: {best['run']} "
+                         f"({best['wall_time_s']:.1f} s, error {best['rel_error']:.1e}, at most "
+                         f"{best['worst_error']:.1e})")
         else:
             lines.append(f"- {level:.0e}: no run measured here reaches it")
     text = "\n".join(lines) + "\n"
