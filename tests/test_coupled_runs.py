@@ -206,3 +206,21 @@ def test_sigint_to_cross_check_leaves_no_fluid_server(capsule_bin, private_tmp, 
             os.kill(p, signal.SIGKILL)
     assert proc.returncode == -signal.SIGINT
     assert read_summary(out / "fenicsx")["complete"] is False
+
+
+def test_capsule_run_starts_and_tears_down_its_own_server_without_an_endpoint(
+        capsule_bin, private_tmp, tmp_path):
+    env = env_for(capsule_bin, private_tmp)
+    out_f, out_r = tmp_path / "fenicsx", tmp_path / "rust"
+    run = subprocess.run([capsule_bin, "run", CI_CASE, "--fluid", "fenicsx", "--out", out_f,
+                          "--quiet"], capture_output=True, text=True, env=env, timeout=180)
+    assert run.returncode == 0, run.stderr
+    subprocess.run([capsule_bin, "run", CI_CASE, "--fluid", "rust", "--out", out_r, "--quiet"],
+                   check=True, capture_output=True, env=env)
+    assert_no_orphans(private_tmp)
+    assert not processes_mentioning(out_f), "the server outlived the run"
+    sf, sr = read_summary(out_f), read_summary(out_r)
+    assert sf["complete"] and sf["fluid"].startswith("fenicsx"), sf
+    assert abs(sf["peak_pressure_pa"] - sr["peak_pressure_pa"]) <= 1e-9 * sr["peak_pressure_pa"]
+    assert (out_f / "mesh" / "mesh.msh").exists()
+    assert "shutdown after" in (out_f / "fluid.log").read_text()

@@ -41,6 +41,10 @@
 //! then [`CouplingError::StepFailed`] names the step, t and the residual history of every
 //! attempt. An accepted step that moves a point farther than half the capsule's extent is
 //! [`CouplingError::Diverged`] (this is how an unstable explicit run stops, before any NaN).
+//! With a domain set ([`Coupler::with_domain`]: the shared mesh), positions about to be
+//! accepted are checked too: a point outside the fluid (below the symmetry plane, through
+//! the wall or the outlet) fails the attempt, which is retried with dt/2, instead of being
+//! committed and failing every retry of the next step.
 
 pub mod iqn_ils;
 pub mod relaxation;
@@ -254,9 +258,17 @@ pub struct Coupler {
     accelerator: Option<Box<dyn Accelerator>>,
     last_velocity: Option<Vec<Vector2<f64>>>,
     last_dt: Option<f64>,
+    /// The fluid domain (the mesh both fluids use), for checking accepted positions.
+    domain: Option<capsule_case::mesh::QuadMesh>,
 }
 
 impl Coupler {
+    /// Check positions about to be accepted against this domain (see the module doc).
+    pub fn with_domain(mut self, domain: capsule_case::mesh::QuadMesh) -> Self {
+        self.domain = Some(domain);
+        self
+    }
+
     pub fn new(settings: Coupling) -> Self {
         let accelerator: Option<Box<dyn Accelerator>> = match settings.scheme {
             CouplingScheme::Explicit => None,
@@ -275,6 +287,7 @@ impl Coupler {
             accelerator,
             last_velocity: None,
             last_dt: None,
+            domain: None,
         }
     }
 
@@ -437,6 +450,14 @@ impl Coupler {
                 return fail(failure, history);
             }
             if explicit || residual <= self.settings.tolerance {
+                let outside = self
+                    .domain
+                    .as_ref()
+                    .and_then(|mesh| x_tilde.iter().find(|p| mesh.locate(p.x, p.y).is_none()));
+                if let Some(p) = outside {
+                    let (x, y) = (p.x, p.y);
+                    return fail(AttemptFailure::PointOutside { x, y, iteration }, history);
+                }
                 return Ok(Ok(StepOutcome {
                     positions: x_tilde,
                     velocities: result.velocities,

@@ -437,7 +437,7 @@ fn start_fresh(
         step: 0,
         last_snapshot: 0,
         last_fields: 0,
-        coupler: Coupler::new(case.coupling),
+        coupler: Coupler::new(case.coupling).with_domain(case.quad_mesh()),
         series,
         log,
     }))
@@ -469,7 +469,7 @@ fn resume(
             ck.rest_lengths_m.len()
         )));
     }
-    let mut coupler = Coupler::new(case.coupling);
+    let mut coupler = Coupler::new(case.coupling).with_domain(case.quad_mesh());
     coupler.restore(&ck.coupler).map_err(bad)?;
     fluid
         .initialise()

@@ -99,9 +99,9 @@ fn bad_fluid_flags_exit_2_with_a_message_naming_them() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("openfoam"), "{}", stderr(&o));
 
-    let o = capsule(&["run", case, "--fluid", "fenicsx", "--out", out]);
+    let o = capsule(&["run", case, "--fluid-timeout", "nan", "--out", out]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--endpoint"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--fluid-timeout"), "{}", stderr(&o));
     assert!(!dir.join("summary.json").exists(), "no run started");
 
     let o = capsule(&["run", "no/such/case.toml", "--out", out]);
