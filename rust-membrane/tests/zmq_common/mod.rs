@@ -4,9 +4,7 @@
 #![allow(dead_code)]
 
 use capsule_case::case::Case;
-use capsule_case::mesh::{FacetMarker, CELL_TAG};
 use nalgebra::Vector2;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -46,38 +44,10 @@ pub fn run_dir(tag: &str) -> PathBuf {
     dir
 }
 
-/// `mesh.msh` (MSH 2.2, metres, docs/ARCHITECTURE.md "The mesh") from the shared
-/// `QuadMesh` (a test helper until `capsule mesh` writes it).
+/// `mesh.msh` (MSH 2.2, metres, docs/ARCHITECTURE.md "The mesh") of the case.
 pub fn write_msh(case: &Case, dir: &Path) {
-    let mesh = case.quad_mesh();
-    let mut s = String::from("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n");
-    writeln!(s, "{}", mesh.nodes.len()).unwrap();
-    for (k, [x, y]) in mesh.nodes.iter().enumerate() {
-        writeln!(s, "{} {x:e} {y:e} 0", k + 1).unwrap();
-    }
-    s.push_str("$EndNodes\n$Elements\n");
-    writeln!(s, "{}", mesh.facets.len() + mesh.cells.len()).unwrap();
-    let mut id = 0;
-    for ([a, b], marker) in &mesh.facets {
-        id += 1;
-        let tag = marker.tag();
-        writeln!(s, "{id} 1 2 {tag} {tag} {} {}", a + 1, b + 1).unwrap();
-    }
-    for c in &mesh.cells {
-        id += 1;
-        writeln!(
-            s,
-            "{id} 3 2 {CELL_TAG} {CELL_TAG} {} {} {} {}",
-            c[0] + 1,
-            c[1] + 1,
-            c[2] + 1,
-            c[3] + 1
-        )
-        .unwrap();
-    }
-    s.push_str("$EndElements\n");
-    let _ = FacetMarker::Inlet; // markers come from the mesh itself
-    std::fs::write(dir.join("mesh.msh"), s).unwrap();
+    // The same writer as `capsule mesh`, so the server reads exactly the project's file.
+    case.quad_mesh().write_msh(dir.join("mesh.msh")).unwrap();
 }
 
 /// The fluid server as a child process.
