@@ -40,7 +40,9 @@ fn fig3_derived_quantities_match_design() {
     );
     assert!(rel(c.pre_tension(), c.pre_stress * 1e-5) < 1e-15);
     assert_eq!(c.points, 238);
-    assert!(rel(c.centre_x, 0.75e-3) < 1e-12);
+    // cases/paper/fig3.toml starts the capsule at 0.55 mm (not the default L/6) so that it is
+    // still in the channel at t = 2 s.
+    assert!(rel(c.centre_x, 0.55e-3) < 1e-12);
     assert!(rel(c.capillary_number, 0.06) < 1e-15);
     assert!(rel(case.channel.beta(), 0.43) < 1e-12);
     assert_eq!((case.mesh.nx, case.mesh.ny), (243, 27));
