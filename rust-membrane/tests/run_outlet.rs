@@ -15,6 +15,9 @@ fn a_capsule_reaching_the_outlet_ends_the_run_complete_with_the_reason() {
     // 0.1 mm per step: the front (at centre_x + a) reaches the last cell column in a few
     // dozen of the 200 steps the case asks for.
     let mut case = seed_case(24, 1e-3, 200, &dir);
+    // A straight channel (β = 1): a rigid translation would otherwise run the capsule into
+    // the converging wall, which the coupling now rejects.
+    case.channel.h0 = case.channel.hs;
     case.flow.initial = capsule_case::case::InitialFlow::Steady;
     let mut fluid = FakeFluid::new(FakeFluidParams {
         translation: Vector2::new(0.1, 0.0),
