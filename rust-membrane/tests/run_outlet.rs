@@ -32,7 +32,14 @@ fn a_capsule_reaching_the_outlet_ends_the_run_complete_with_the_reason() {
     let front0 = capsule.centre_x + capsule.radius;
     let expected_steps = ((last_column - front0) / 1e-4).ceil() as usize;
     assert!(summary.complete, "{:?}", summary.error);
-    assert_eq!(summary.steps, expected_steps);
+    // At least the steps to the last column; the step that would carry the front through the
+    // outlet is rejected (a point outside the fluid) and retried with dt/2 until it lands
+    // inside, in the last column.
+    assert!(summary.steps >= expected_steps, "{summary:?}");
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    let front: f64 = last.split(',').nth(6).unwrap().parse().unwrap();
+    assert!(front >= last_column && front <= case.channel.length, "front {front}");
     let why = summary.ended_early.expect("the reason is recorded");
     assert!(why.contains("outlet"), "{why}");
     let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
