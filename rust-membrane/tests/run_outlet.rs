@@ -39,7 +39,10 @@ fn a_capsule_reaching_the_outlet_ends_the_run_complete_with_the_reason() {
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let last = csv.lines().last().unwrap();
     let front: f64 = last.split(',').nth(6).unwrap().parse().unwrap();
-    assert!(front >= last_column && front <= case.channel.length, "front {front}");
+    assert!(
+        front >= last_column && front <= case.channel.length,
+        "front {front}"
+    );
     let why = summary.ended_early.expect("the reason is recorded");
     assert!(why.contains("outlet"), "{why}");
     let json = std::fs::read_to_string(dir.join("summary.json")).unwrap();
