@@ -109,6 +109,8 @@ def _pressure_panel(ax, field_path, mirror):
         tris += [(a, b, cc), (a, cc, d)]
     tris = np.array(tris)
     x, y, p = points[:, 0], points[:, 1], data["p"]
+    if not np.max(p) > np.min(p):
+        return None  # a uniform field (the fluid at rest at t = 0): nothing to contour
     levels = np.linspace(np.min(p), np.max(p), 30)
     art = None
     for sign in ((1, -1) if mirror else (1,)):
