@@ -38,10 +38,50 @@ use nalgebra::Vector2;
 use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// SIGINT and SIGTERM end a run between two steps, with `summary.json` saying so.
+pub mod interrupt {
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    static REQUESTED: AtomicBool = AtomicBool::new(false);
+
+    extern "C" fn on_signal(signal: libc::c_int) {
+        if REQUESTED.swap(true, Ordering::SeqCst) {
+            // A second signal: stop at once, as without the handler.
+            // SAFETY: signal(2) and raise(3) are async-signal-safe.
+            unsafe {
+                libc::signal(signal, libc::SIG_DFL);
+                libc::raise(signal);
+            }
+        }
+    }
+
+    /// Install the handler: the first SIGINT/SIGTERM asks the time loop to stop after the
+    /// step in progress (the run then ends with `RunError::Interrupted`), a second one ends
+    /// the process at once.
+    pub fn install() {
+        let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        // SAFETY: the handler only touches an atomic and async-signal-safe calls.
+        unsafe {
+            libc::signal(libc::SIGINT, handler);
+            libc::signal(libc::SIGTERM, handler);
+        }
+    }
+
+    /// Whether a signal asked the run to stop.
+    pub fn requested() -> bool {
+        REQUESTED.load(Ordering::SeqCst)
+    }
+}
 pub use summary::Summary;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    #[error(
+        "interrupted by a signal (SIGINT or SIGTERM) before step {step} (t = {t:e} s); what was \
+         written so far is valid (continue from a checkpoint with --restart)"
+    )]
+    Interrupted { step: usize, t: f64 },
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
@@ -537,6 +577,9 @@ fn time_loop(
     let snapshots = out_dir.join("membrane");
     let mut last_print = Instant::now();
     while t < end - 1e-9 * dt {
+        if interrupt::requested() {
+            return Err(RunError::Interrupted { step: step + 1, t });
+        }
         if options.stop_after.is_some_and(|s| step >= s) {
             return Ok(Ending::Stopped(step));
         }

@@ -102,6 +102,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<()> {
         );
     }
     let case = Case::from_file(&args.case)?;
+    capsule_membrane::run::interrupt::install();
     let text = std::fs::read_to_string(&args.case)
         .with_context(|| format!("{}: reading the case", args.case.display()))?;
     let dir = match (&args.restart, &args.out) {
