@@ -47,7 +47,7 @@ pub enum CrossCheckError {
     Server(#[from] ServerError),
     // The causes are in the messages, not in `source()`: the chain printed by `capsule`
     // would repeat them.
-    #[error("the {which} run stopped ({}): {cause}", log_note(log.as_deref()))]
+    #[error("the {which} run stopped ({}): {}", log_note(log.as_deref()), crate::run::error_chain(cause))]
     Run {
         which: &'static str,
         log: Option<PathBuf>,

@@ -82,13 +82,13 @@ pub enum RunError {
          written so far is valid (continue from a checkpoint with --restart)"
     )]
     Interrupted { step: usize, t: f64 },
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io {
         path: PathBuf,
         #[source]
         source: std::io::Error,
     },
-    #[error("{context}: {source}")]
+    #[error("{context}")]
     Fluid {
         context: String,
         #[source]
@@ -96,7 +96,7 @@ pub enum RunError {
     },
     #[error(transparent)]
     Coupling(#[from] CouplingError),
-    #[error("step {step} (t = {t:e} s): {source}")]
+    #[error("step {step} (t = {t:e} s)")]
     Membrane {
         step: usize,
         t: f64,
@@ -254,6 +254,19 @@ enum Ending {
     Stopped(usize),
 }
 
+/// An error and its causes, `a: b: c` (the causes are not repeated in the messages, so that
+/// `{:#}` of the CLI prints each once).
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
+
 /// [`run_case`] with a restart from the run directory's checkpoint and/or a stop.
 pub fn run_case_with(
     case: &Case,
@@ -302,7 +315,7 @@ pub fn run_case_with(
             Ok(summary)
         }
         Err(e) => {
-            summary.error = Some(e.to_string());
+            summary.error = Some(error_chain(&e));
             // The run's own error matters more than a failure to record it.
             let _ = summary.write(out_dir);
             Err(e)
