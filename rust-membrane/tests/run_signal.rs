@@ -39,7 +39,7 @@ fn sigint_and_sigterm_end_the_run_between_steps_with_the_summary_saying_so() {
         std::fs::create_dir_all(&dir).unwrap();
         let case = ci_case_long(&dir);
         let out = dir.join("run");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_capsule"))
+        let child = Command::new(env!("CARGO_BIN_EXE_capsule"))
             .args([
                 "run",
                 case.to_str().unwrap(),
