@@ -281,17 +281,26 @@ def _mpiexec_works():
     try:
         r = subprocess.run(["mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "2",
                             PYTHON, "-c", "from mpi4py import MPI; print(MPI.COMM_WORLD.size)"],
-                           capture_output=True, text=True, timeout=60)
-    except (OSError, subprocess.TimeoutExpired):
+                           capture_output=True, text=True, timeout=60,
+                           # mpiexec forwards stdin to rank 0: under pytest's output capture
+                           # the inherited stdin made the probe fail and skipped this test in
+                           # every full run; /dev/null does not.
+                           env=dict(os.environ), stdin=subprocess.DEVNULL)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        print("mpiexec probe:", e)
         return False
-    return r.returncode == 0 and r.stdout.split() == ["2", "2"]
+    if not (r.returncode == 0 and r.stdout.split() == ["2", "2"]):
+        print("mpiexec probe:", r.returncode, r.stdout, r.stderr[-2000:])
+        return False
+    return True
 
 
-@pytest.mark.skipif(not _mpiexec_works(), reason="mpiexec -n 2 does not run here")
 def test_two_ranks_serve_the_same_numbers_and_stop_on_sigterm(run_dir):
     """Rank 0 relays each request to rank 1 and both call the solver collectively: the real
     solver on 2 ranks gives the serial numbers (to round-off of the parallel direct solve);
     SIGTERM to mpiexec ends both ranks without a traceback."""
+    if not _mpiexec_works():
+        pytest.skip("mpiexec -n 2 does not run here")
     pytest.importorskip("dolfinx")
     from fenicsx_fluid.solver import FluidSolver
     from mpi4py import MPI
