@@ -18,7 +18,7 @@
 //! recorded: the call fails with `FluidError::Other` naming it, so a recording is never
 //! silently incomplete.
 
-use super::absolute;
+use super::{absolute, to_points as points};
 use crate::fluid::{FluidError, FluidSolver, StepResult};
 use capsule_protocol::record::{Direction, Recorder};
 use capsule_protocol::{encode, Message};
@@ -41,10 +41,6 @@ fn error_reply(e: &FluidError) -> Message {
         other => other.to_string(),
     };
     Message::Error { message }
-}
-
-fn points(v: &[Vector2<f64>]) -> Vec<[f64; 2]> {
-    v.iter().map(|p| [p.x, p.y]).collect()
 }
 
 impl<F: FluidSolver> Recording<F> {
