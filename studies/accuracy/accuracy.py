@@ -1,10 +1,14 @@
 """Speed vs accuracy (issue 6): the peak ΔP of the coarse Fig. 3 scene against mesh (with the
 membrane points refined with it), membrane points alone, dt, discretisation, coupling tolerance
 and the area correction; error against a Richardson-extrapolated reference, area drift, wall
-time; a Pareto plot and a table.
+time; a Pareto plot and a table. The ``fenicsx*`` series run the FEniCSx fluid coupled over
+ZeroMQ (`capsule run --fluid fenicsx`), the others the pure-Rust fluid.
 
     /usr/bin/python3 studies/accuracy/accuracy.py run --capsule /tmp/capsule-study \\
-        --base cases/studies/fig3_coarse_study.toml --out results/accuracy [--only mesh]
+        --base cases/studies/fig3_coarse_study.toml --out results/accuracy [--only mesh] \\
+        [--jobs 2]
+    /usr/bin/python3 studies/accuracy/accuracy.py adopt results/accuracy_486x54/runs/* \\
+        --out results/accuracy        # runs made by `capsule sweep` with the same cases
     /usr/bin/python3 studies/accuracy/accuracy.py report results/accuracy \\
         --figure docs/figures/accuracy_pareto.png --table results/accuracy/table.md
 
@@ -12,7 +16,8 @@ All runs end at ``END_S`` = 0.9 s (the peak is near 0.58 s on the coarse mesh) a
 rest, as the paper, with the start-up excluded from the peak by `capsule run`'s rule. The
 references (:func:`richardson`) are stated in the table:
 
-- space: the mesh series nx×ny = 81×9, 122×14, 162×18, 243×27 with 80, 120, 160, 238 points
+- space: the mesh series nx×ny = 81×9, 122×14, 162×18, 243×27, 486×54 with 80, 120, 160, 238,
+  476 points
   (spacing ≈ 0.6 × the smallest cell), at dt = 1 ms, without and with the area correction.
   Neither series converges cleanly enough for Richardson (reported anyway); they approach the
   limit from opposite sides, so the reference is the midpoint of the two finest, with half
@@ -24,6 +29,7 @@ series).
 """
 
 import argparse
+import concurrent.futures
 import json
 import math
 import sys
@@ -34,7 +40,7 @@ sys.path.insert(0, str(HERE.parent / "stability"))
 import runner  # noqa: E402
 
 END_S = 0.9
-MESHES = [(81, 9, 80), (122, 14, 120), (162, 18, 160), (243, 27, 238)]
+MESHES = [(81, 9, 80), (122, 14, 120), (162, 18, 160), (243, 27, 238), (486, 54, 476)]
 SERIES = {
     "mesh": [(f"mesh={nx}x{ny}_pts={pts}", {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": pts})
              for nx, ny, pts in MESHES],
@@ -44,6 +50,16 @@ SERIES = {
                                                       "mesh.nx": nx, "mesh.ny": ny,
                                                       "capsule.points": pts})
                        for nx, ny, pts in MESHES[:3]],
+    # The FEniCSx fluid, coupled over ZeroMQ (`capsule run --fluid fenicsx`): the same
+    # Q2–P1disc (its cost next to the Rust one's), and the two elements only FEniCSx has.
+    "fenicsx": [(f"fenicsx_mesh={nx}x{ny}", {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": pts})
+                for nx, ny, pts in MESHES[:2]],
+    "fenicsx q3-q2": [(f"fenicsx_disc=q3-q2_mesh={nx}x{ny}",
+                       {"fluid.discretisation": "q3-q2", "mesh.nx": nx, "mesh.ny": ny,
+                        "capsule.points": pts}) for nx, ny, pts in MESHES[:2]],
+    "fenicsx q1-q1-gls": [(f"fenicsx_disc=q1-q1-gls_mesh={nx}x{ny}",
+                           {"fluid.discretisation": "q1-q1-gls", "mesh.nx": nx, "mesh.ny": ny,
+                            "capsule.points": pts}) for nx, ny, pts in MESHES[:4]],
     "tolerance": [(f"tol={tol:g}", {"coupling.tolerance": tol}) for tol in (1e-2, 1e-4, 1e-6)],
     "area_correction": [(f"area_correction_mesh={nx}x{ny}", {"capsule.area_correction": True,
                                                             "mesh.nx": nx, "mesh.ny": ny,
@@ -81,26 +97,81 @@ def richardson(h, q):
     return q1 - c * h1 ** p, p
 
 
+def fluid_of(series):
+    return "fenicsx" if series.startswith("fenicsx") else "rust"
+
+
 def run(args):
+    """Run every series' runs not yet in OUT/results.json (``--jobs`` at a time; a FEniCSx run
+    is two processes, the membrane and the server, that take turns)."""
     base = runner.load_case(args.base)
     out = Path(args.out)
     path = out / "results.json"
     records = json.loads(path.read_text()) if path.is_file() else []
     done = {r["run"]: r for r in records if r["class"] in ("converged", "recovered")}
-    for series, items in SERIES.items():
-        if args.only and args.only != series:
-            continue
-        for rid, ov in items:
-            if rid in done and not args.force:
-                continue
-            ov = dict(ov, **{"time.end": END_S})
-            rec = runner.run_case(args.capsule, base, ov, out / rid, args.timeout)
-            rec["series"] = series
-            print(f"{rid:34s} {rec['class']:10s} peak {rec['peak_pressure_pa']} "
+    todo = [(series, rid, dict(ov, **{"time.end": END_S}))
+            for series, items in SERIES.items() if series.startswith(args.only)
+            for rid, ov in items if rid not in done or args.force]
+
+    def one(item):
+        series, rid, ov = item
+        rec = runner.run_case(args.capsule, base, ov, out / rid, args.timeout,
+                              fluid=fluid_of(series))
+        rec["series"] = series
+        return rec
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        for rec in pool.map(one, todo):
+            print(f"{rec['run']:34s} {rec['class']:10s} peak {rec['peak_pressure_pa']} "
                   f"drift {rec['area_drift_final']} wall {rec['wall_time_s']}", flush=True)
-            records = [r for r in records if r["run"] != rid] + [rec]
+            records = [r for r in records if r["run"] != rec["run"]] + [rec]
             path.write_text(json.dumps(records, indent=1))
     return 0
+
+
+def flatten(table, prefix=""):
+    flat = {}
+    for k, v in table.items():
+        if isinstance(v, dict):
+            flat.update(flatten(v, f"{prefix}{k}."))
+        else:
+            flat[f"{prefix}{k}"] = v
+    return flat
+
+
+def adopt(args):
+    """Add finished runs made elsewhere (e.g. by `capsule sweep`) to OUT/results.json under the
+    series run whose case they are: every key of the run's case.toml must equal the base with
+    that run's overrides (the name and output directory aside), else the run is refused."""
+    base = runner.load_case(args.base)
+    out = Path(args.out)
+    path = out / "results.json"
+    records = json.loads(path.read_text()) if path.is_file() else []
+    ignore = {"name", "output.dir"}
+    status = 0
+    for run_dir in map(Path, args.run_dirs):
+        case = flatten(runner.load_case(run_dir / "case.toml"))
+        match = None
+        for series, items in SERIES.items():
+            for rid, ov in items:
+                ov = dict(ov, **{"time.end": END_S})
+                want = flatten(runner.make_case(base, ov, rid))
+                keys = (set(want) | set(case)) - ignore
+                if all(want.get(k) == case.get(k) for k in keys):
+                    match = (series, rid, ov)
+        if match is None:
+            print(f"{run_dir}: its case.toml is no run of the study (base {args.base})",
+                  file=sys.stderr)
+            status = 2
+            continue
+        series, rid, ov = match
+        rec = runner.record(run_dir, ov, 0, "", False, END_S)
+        rec.update(run=rid, series=series, fluid=fluid_of(series), adopted_from=str(run_dir))
+        records = [r for r in records if r["run"] != rid] + [rec]
+        print(f"{run_dir} → {rid} ({series}): {rec['class']}, peak {rec['peak_pressure_pa']}")
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(records, indent=1))
+    return status
 
 
 def value(rec, key):
@@ -169,6 +240,17 @@ def report(args):
                      f"{r['area_drift_final']:+.4f} | {r['mean_coupling_iterations']:.2f} | "
                      f"{r['wall_time_s']:.1f} |")
     lines.append("")
+    # The two fluids on the same case: the FEniCSx Q2–P1disc runs against their Rust twins.
+    for r in records:
+        twin = next((m for m in mesh if r["series"] == "fenicsx"
+                     and m["overrides"] == r["overrides"]), None)
+        if twin:
+            lines.append(f"- {r['run']}: peak {r['peak_pressure_pa']:.6f} Pa vs the Rust fluid's "
+                         f"{twin['peak_pressure_pa']:.6f} (relative difference "
+                         f"{abs(r['peak_pressure_pa'] / twin['peak_pressure_pa'] - 1):.1e}), "
+                         f"wall {r['wall_time_s']:.1f} s vs {twin['wall_time_s']:.1f} s "
+                         f"({r['wall_time_s'] / twin['wall_time_s']:.2f}×)")
+    lines.append("")
     for level in (1e-2, 1e-3, 1e-4):
         ok = [r for r in records if r["series"] != "dt" and r["worst_error"] <= level]
         if math.isfinite(ref_unc) and level < ref_unc:
@@ -190,7 +272,7 @@ def report(args):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, ax = plt.subplots(figsize=(7, 4.5))
-        markers = dict(zip(SERIES, "osD^vP"))
+        markers = dict(zip(SERIES, "osD^vP*xh"))
         for s in SERIES:
             rs = [r for r in records if r["series"] == s]
             if not rs:
@@ -223,16 +305,21 @@ def main(argv=None):
     r.add_argument("--capsule", default="target/release/capsule")
     r.add_argument("--base", default="cases/studies/fig3_coarse_study.toml")
     r.add_argument("--out", default="results/accuracy")
-    r.add_argument("--only", default="")
+    r.add_argument("--only", default="", help="run only the series whose name starts with this")
     r.add_argument("--force", action="store_true")
     r.add_argument("--timeout", type=float, default=1800.0)
+    r.add_argument("--jobs", type=int, default=1)
+    d = sub.add_parser("adopt", help="add runs made by `capsule sweep` to results.json")
+    d.add_argument("run_dirs", nargs="+")
+    d.add_argument("--base", default="cases/studies/fig3_coarse_study.toml")
+    d.add_argument("--out", default="results/accuracy")
     p = sub.add_parser("report")
     p.add_argument("results")
     p.add_argument("--figure", default="")
     p.add_argument("--table", default="")
     p.add_argument("--load", default="")
     args = ap.parse_args(argv)
-    return run(args) if args.cmd == "run" else report(args)
+    return {"run": run, "adopt": adopt, "report": report}[args.cmd](args)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ Shared by studies/stability, studies/inertia and studies/accuracy (they import i
 A study run is the base case (a TOML file, e.g. cases/studies/fig3_coarse_study.toml) with a few
 dotted keys changed (``{"time.dt": 1e-4, "coupling.scheme": "explicit"}``), written to
 ``RUN_DIR/case.toml`` and run as its own process,
-``capsule run RUN_DIR/case.toml --fluid rust --out RUN_DIR --quiet --force``, with a wall-clock
+``capsule run RUN_DIR/case.toml --fluid rust|fenicsx --out RUN_DIR --quiet --force``, with a wall-clock
 timeout (a hang is a result, not a stuck study). Its end is classified by :func:`classify`
 from the exit code, ``summary.json`` and ``timeseries.csv``:
 
@@ -159,9 +159,9 @@ def classify(returncode, summary, stderr, timed_out, nonfinite):
     return "failed", failure_kind(error)
 
 
-def run_case(binary, base, overrides, run_dir, timeout_s=120.0):
-    """Write and run one case; returns a dict with the overrides, the class, the failure and
-    the summary's figures."""
+def run_case(binary, base, overrides, run_dir, timeout_s=120.0, fluid="rust"):
+    """Write and run one case with the given fluid (``rust`` or ``fenicsx``: the latter makes
+    `capsule run` start and own a FEniCSx server); returns :func:`record` of the run."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     case = make_case(base, overrides, run_dir.name.replace("/", "_") or "run")
@@ -170,7 +170,7 @@ def run_case(binary, base, overrides, run_dir, timeout_s=120.0):
     case_path.write_text(dump_toml(case))
     for stale in ("summary.json", "timeseries.csv"):
         (run_dir / stale).unlink(missing_ok=True)
-    cmd = [str(binary), "run", str(case_path), "--fluid", "rust", "--out", str(run_dir),
+    cmd = [str(binary), "run", str(case_path), "--fluid", fluid, "--out", str(run_dir),
            "--quiet", "--force"]
     start = time.monotonic()
     timed_out = False
@@ -180,7 +180,17 @@ def run_case(binary, base, overrides, run_dir, timeout_s=120.0):
     except subprocess.TimeoutExpired as e:
         timed_out, rc = True, None
         stderr = e.stderr.decode() if isinstance(e.stderr, bytes) else (e.stderr or "")
-    elapsed = time.monotonic() - start
+    rec = record(run_dir, overrides, rc, stderr, timed_out, case["time"]["end"])
+    rec["process_s"] = time.monotonic() - start
+    rec["fluid"] = fluid
+    return rec
+
+
+def record(run_dir, overrides, returncode, stderr, timed_out, end_s):
+    """The study record of a run directory: the overrides, the class, the failure and the
+    summary's figures. Also reads runs made elsewhere (e.g. by `capsule sweep`) with
+    ``returncode = 0``."""
+    run_dir = Path(run_dir)
     summary = None
     if (run_dir / "summary.json").is_file():
         try:
@@ -188,15 +198,15 @@ def run_case(binary, base, overrides, run_dir, timeout_s=120.0):
         except json.JSONDecodeError:
             summary = None
     nonfinite = nonfinite_in_timeseries(run_dir / "timeseries.csv")
-    cls, failure = classify(rc, summary, stderr, timed_out, nonfinite)
+    cls, failure = classify(returncode, summary, stderr, timed_out, nonfinite)
     s = summary or {}
     drift = s.get("area_drift") or {}
     return {
         "run": run_dir.name, "overrides": overrides, "class": cls, "failure": failure,
         "error": s.get("error") or (stderr.strip() if cls in ("rejected", "failed") else ""),
-        "returncode": rc, "process_s": elapsed, "steps": s.get("steps"),
+        "returncode": returncode, "process_s": None, "steps": s.get("steps"),
         "rejected_steps": s.get("rejected_steps"), "t_s": s.get("t_s"),
-        "end_s": case["time"]["end"],
+        "end_s": end_s,
         "peak_pressure_pa": s.get("peak_pressure_pa"), "peak_time_s": s.get("peak_time_s"),
         "single_phase_pressure_pa": s.get("single_phase_pressure_pa"),
         "area_drift_final": drift.get("final"), "area_drift_max_abs": drift.get("max_abs"),

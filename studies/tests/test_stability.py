@@ -5,6 +5,7 @@ stability study. (The runs themselves are in docs/STUDIES.md.)
     /usr/bin/python3 -m pytest studies/tests
 """
 
+import json
 import math
 import sys
 import tomllib
@@ -146,3 +147,37 @@ def test_richardson_refuses_non_converging_data():
     assert math.isnan(limit) and math.isnan(p)
     limit, p = accuracy.richardson([1.0, 0.5, 0.25], [0.30, 0.31, 0.33])  # diverges
     assert math.isnan(limit) and math.isnan(p)
+
+
+def write_run(run_dir, case, peak):
+    run_dir.mkdir(parents=True)
+    (run_dir / "case.toml").write_text(runner.dump_toml(case))
+    (run_dir / "summary.json").write_text(json.dumps(dict(summary(peak=peak), steps=900,
+                                                         area_drift={"final": -0.01})))
+    (run_dir / "timeseries.csv").write_text("step,t_s,inlet_pressure_pa\n1,1e-3,0.3\n")
+
+
+def test_adopt_files_a_sweep_run_under_the_series_run_with_its_case(tmp_path):
+    base = runner.load_case(BASE)
+    ov = {"mesh.nx": 486, "mesh.ny": 54, "capsule.points": 476, "time.end": accuracy.END_S,
+          "capsule.area_correction": True}
+    good = runner.make_case(base, ov, "accuracy_486x54__area_correction=true")
+    good["output"]["dir"] = "elsewhere"  # the name and the output directory may differ
+    write_run(tmp_path / "sweep" / "area_correction=true", good, 0.3561)
+    wrong = runner.make_case(base, dict(ov, **{"time.dt": 5e-4}), "x")  # a key the run lacks
+    write_run(tmp_path / "sweep" / "other", wrong, 0.3)
+    out = tmp_path / "acc"
+    status = accuracy.main(["adopt", str(tmp_path / "sweep" / "area_correction=true"),
+                            str(tmp_path / "sweep" / "other"), "--base", str(BASE),
+                            "--out", str(out)])
+    assert status == 2  # the second run is no run of the study
+    (rec,) = json.loads((out / "results.json").read_text())
+    assert rec["run"] == "area_correction_mesh=486x54"
+    assert rec["series"] == "area_correction" and rec["fluid"] == "rust"
+    assert rec["class"] == "converged" and rec["peak_pressure_pa"] == 0.3561
+
+
+def test_fenicsx_series_run_the_fenicsx_fluid_others_the_rust_one():
+    assert {accuracy.fluid_of(s) for s in accuracy.SERIES if s.startswith("fenicsx")} == {
+        "fenicsx"}
+    assert accuracy.fluid_of("mesh") == accuracy.fluid_of("discretisation") == "rust"
