@@ -148,14 +148,16 @@ def adopt(args):
     path = out / "results.json"
     records = json.loads(path.read_text()) if path.is_file() else []
     ignore = {"name", "output.dir"}
+    # Keys a study run may leave to `capsule run`'s default and a sweep may state.
+    defaults = {"capsule.area_correction": False}
     status = 0
     for run_dir in map(Path, args.run_dirs):
-        case = flatten(runner.load_case(run_dir / "case.toml"))
+        case = dict(defaults, **flatten(runner.load_case(run_dir / "case.toml")))
         match = None
         for series, items in SERIES.items():
             for rid, ov in items:
                 ov = dict(ov, **{"time.end": END_S})
-                want = flatten(runner.make_case(base, ov, rid))
+                want = dict(defaults, **flatten(runner.make_case(base, ov, rid)))
                 keys = (set(want) | set(case)) - ignore
                 if all(want.get(k) == case.get(k) for k in keys):
                     match = (series, rid, ov)
@@ -178,6 +180,76 @@ def value(rec, key):
     return rec["overrides"].get(key)
 
 
+def space_reference(mesh, corrected):
+    """The space reference of the peak and its relative uncertainty, from the mesh series
+    without (``mesh``) and with (``corrected``) the area correction.
+
+    Without the correction the peak converges from below (the capsule loses area, O(h)); with
+    it, from above. If Richardson on each series' three finest meshes finds an order near the
+    expected first (0.5 to 2) and the two limits fall inside the bracket of the finest pair,
+    the reference is their mean and its uncertainty their whole difference. Otherwise the
+    reference is the bracket's midpoint and its uncertainty half the bracket (``bracket`` is
+    then returned, and errors are judged against its farther end).
+    Returns (reference, relative uncertainty, bracket or None, report lines)."""
+    lines, limits = [], []
+    for name, series in (("area-corrected mesh series", corrected), ("mesh series", mesh)):
+        if len(series) >= 3:
+            h = [81 / value(r, "mesh.nx") for r in series]
+            q_star, order = richardson(h, [r["peak_pressure_pa"] for r in series])
+            lines.append(f"Richardson on the {name} (three finest, h = 81/nx): peak ΔP* = "
+                         f"{q_star:.6f} Pa, observed order {order:.2f}" +
+                         (" (no order fits)." if not math.isfinite(q_star) else "."))
+            limits.append((q_star, order))
+    common = [(m, c) for m in mesh for c in corrected
+              if value(m, "mesh.nx") == value(c, "mesh.nx")]
+    if not common:
+        if not mesh:
+            return math.nan, math.nan, None, lines
+        ref = mesh[-1]["peak_pressure_pa"]
+        lines.append(f"Space reference: the finest run {mesh[-1]['run']} ({ref:.6f} Pa), "
+                     "its uncertainty unknown.")
+        return ref, math.nan, None, lines
+    m, c = max(common, key=lambda mc: value(mc[0], "mesh.nx"))
+    lo, hi = sorted((m["peak_pressure_pa"], c["peak_pressure_pa"]))
+    on = f"{value(m, 'mesh.nx')}×{value(m, 'mesh.ny')}"
+    if len(limits) == 2 and all(math.isfinite(q) and 0.5 <= p <= 2 and lo <= q <= hi
+                                for q, p in limits):
+        (q1, _), (q2, _) = limits
+        ref = 0.5 * (q1 + q2)
+        unc = abs(q1 - q2) / ref
+        lines.append(f"**Space reference**: the mean of the two Richardson limits, {ref:.6f} Pa "
+                     f"± {unc:.1e} (relative: their whole difference); both orders are near "
+                     f"the expected 1 and both limits lie inside the bracket [{lo:.6f}, "
+                     f"{hi:.6f}] Pa of the uncorrected and the area-corrected runs on {on}. "
+                     "Errors below that uncertainty are not resolved.")
+        return ref, unc, None, lines
+    ref, unc = 0.5 * (lo + hi), 0.5 * (hi - lo) / (0.5 * (lo + hi))
+    lines.append(f"**Space reference**: the midpoint of the bracket [{lo:.6f}, {hi:.6f}] Pa "
+                 f"of the uncorrected and the area-corrected runs on {on}: {ref:.6f} Pa "
+                 f"± {unc:.1e} (relative). Errors below that are not resolved.")
+    return ref, unc, (lo, hi), lines
+
+
+def pairs(mesh, corrected):
+    """A derived setting: the mean of the peaks with and without the area correction on the
+    same mesh (the two errors are of opposite sign and nearly equal size); its cost is the two
+    runs'."""
+    out = []
+    for m in mesh:
+        for c in corrected:
+            if value(m, "mesh.nx") == value(c, "mesh.nx"):
+                out.append({
+                    "series": "pair mean", "run": f"pair_mesh={value(m, 'mesh.nx')}x"
+                    f"{value(m, 'mesh.ny')}", "overrides": m["overrides"],
+                    "peak_pressure_pa": 0.5 * (m["peak_pressure_pa"] + c["peak_pressure_pa"]),
+                    "peak_time_s": 0.5 * (m["peak_time_s"] + c["peak_time_s"]),
+                    "area_drift_final": None,
+                    "mean_coupling_iterations": 0.5 * (m["mean_coupling_iterations"] +
+                                                       c["mean_coupling_iterations"]),
+                    "wall_time_s": m["wall_time_s"] + c["wall_time_s"]})
+    return out
+
+
 def report(args):
     out = Path(args.results)
     records = [r for r in json.loads((out / "results.json").read_text())
@@ -187,34 +259,10 @@ def report(args):
     corrected = [by[rid] for rid, _ in SERIES["area_correction"] if rid in by]
     dts = [by[rid] for rid, _ in SERIES["dt"] if rid in by]
     lines = []
-    ref_space = ref_time = math.nan
-    # Space reference. Without the area correction the peak converges from below (the capsule
-    # loses area, O(h)); with it, from above; neither series' differences shrink cleanly enough
-    # for Richardson (reported anyway). On the finest mesh both were run on, the two bracket the
-    # limit: the reference is the bracket's midpoint, its uncertainty half the bracket.
-    ref_unc = math.nan
-    bracket = None
-    for name, series in (("area-corrected mesh series", corrected), ("mesh series", mesh)):
-        if len(series) >= 3:
-            h = [81 / value(r, "mesh.nx") for r in series]
-            q_star, order = richardson(h, [r["peak_pressure_pa"] for r in series])
-            lines.append(f"Richardson on the {name} (three finest, h = 81/nx): peak ΔP* = "
-                         f"{q_star:.6f} Pa, observed order {order:.2f}" +
-                         (" (no order fits)." if not math.isfinite(q_star) else "."))
-    common = [(m, c) for m in mesh for c in corrected
-              if value(m, "mesh.nx") == value(c, "mesh.nx")]
-    if common:
-        m, c = max(common, key=lambda mc: value(mc[0], "mesh.nx"))
-        lo, hi = sorted((m["peak_pressure_pa"], c["peak_pressure_pa"]))
-        ref_space, ref_unc = 0.5 * (lo + hi), 0.5 * (hi - lo) / (0.5 * (lo + hi))
-        bracket = (lo, hi)
-        lines.append(f"**Space reference**: the midpoint of the bracket [{lo:.6f}, {hi:.6f}] Pa "
-                     f"of the uncorrected and the area-corrected runs on "
-                     f"{value(m, 'mesh.nx')}×{value(m, 'mesh.ny')}: {ref_space:.6f} Pa "
-                     f"± {ref_unc:.1e} (relative). Errors below that are not resolved.")
-    elif mesh:
-        ref_space = mesh[-1]["peak_pressure_pa"]
-        lines.append(f"Space reference: the finest run {mesh[-1]['run']} ({ref_space:.6f} Pa).")
+    ref_time = math.nan
+    ref_space, ref_unc, bracket, ref_lines = space_reference(mesh, corrected)
+    lines += ref_lines
+    records += pairs(mesh, corrected)
     if len(dts) >= 3:
         ref_time, p_time = richardson([value(r, "time.dt") for r in dts],
                                       [r["peak_pressure_pa"] for r in dts])
@@ -224,20 +272,27 @@ def report(args):
         ref_time = dts[-1]["peak_pressure_pa"]
         lines.append(f"Time reference: the smallest dt run ({ref_time:.6f} Pa).")
     lines += ["", "| series | run | peak ΔP (Pa) | peak t (s) | error vs reference | "
-              "worst case in the bracket | area drift final | mean iter. | wall (s) |",
+              "worst case (with the reference's uncertainty) | area drift final | "
+              "mean iter. | wall (s) |",
               "|---|---|---|---|---|---|---|---|---|"]
     for r in records:
         ref = ref_time if r["series"] == "dt" else ref_space
         q = r["peak_pressure_pa"]
         r["rel_error"] = abs(q - ref) / ref
-        # If the limit lies in the bracket, a run's error is at most its distance to the
-        # farther end: the figure the accuracy levels below are judged by.
-        r["worst_error"] = (max(abs(q - bracket[0]), abs(q - bracket[1])) / ref
-                            if bracket and r["series"] != "dt" else r["rel_error"])
+        # The figure the accuracy levels below are judged by: the error plus the reference's
+        # uncertainty (with a bracket reference: the distance to the bracket's farther end).
+        if r["series"] == "dt":
+            r["worst_error"] = r["rel_error"]
+        elif bracket:
+            r["worst_error"] = max(abs(q - bracket[0]), abs(q - bracket[1])) / ref
+        else:
+            r["worst_error"] = r["rel_error"] + ref_unc
         worst = f"{r['worst_error']:.2e}" if r["series"] != "dt" else "(dt only)"
+        drift = r["area_drift_final"]
+        drift = "—" if drift is None else f"{drift:+.4f}"
         lines.append(f"| {r['series']} | {r['run']} | {q:.6f} | "
                      f"{r['peak_time_s']:.3f} | {r['rel_error']:.2e} | {worst} | "
-                     f"{r['area_drift_final']:+.4f} | {r['mean_coupling_iterations']:.2f} | "
+                     f"{drift} | {r['mean_coupling_iterations']:.2f} | "
                      f"{r['wall_time_s']:.1f} |")
     lines.append("")
     # The two fluids on the same case: the FEniCSx Q2–P1disc runs against their Rust twins.
@@ -258,7 +313,7 @@ def report(args):
                          f"{ref_unc:.1e})")
         elif ok:
             best = min(ok, key=lambda r: r["wall_time_s"])
-            lines.append(f"- {level:.0e}: cheapest run certainly within it: {best['run']} "
+            lines.append(f"- {level:.0e}: cheapest setting certainly within it: {best['run']} "
                          f"({best['wall_time_s']:.1f} s, error {best['rel_error']:.1e}, at most "
                          f"{best['worst_error']:.1e})")
         else:
@@ -268,34 +323,43 @@ def report(args):
     if args.table:
         Path(args.table).write_text(text)
     if args.figure:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(7, 4.5))
-        markers = dict(zip(SERIES, "osD^vP*xh"))
-        for s in SERIES:
-            rs = [r for r in records if r["series"] == s]
-            if not rs:
-                continue
-            ax.loglog([r["wall_time_s"] for r in rs], [max(r["rel_error"], 1e-7) for r in rs],
-                      markers[s], ls="-" if s in ("mesh", "dt") else "", label=s)
-            for r in rs:
-                ax.annotate(r["run"].split("_")[0].replace("mesh=", ""),
-                            (r["wall_time_s"], max(r["rel_error"], 1e-7)), fontsize=6,
-                            xytext=(3, 3), textcoords="offset points")
-        for level in (1e-2, 1e-3, 1e-4):
-            ax.axhline(level, color="gray", lw=0.5)
-        if math.isfinite(ref_unc):
-            ax.axhspan(1e-5, ref_unc, color="orange", alpha=0.15,
-                       label=f"below the reference's uncertainty ({ref_unc:.1e})")
-        ax.set_xlabel("wall time (s), 2 cores shared, " + args.load)
-        ax.set_ylabel("|peak ΔP − reference| / reference")
-        ax.set_ylim(1e-5, 0.2)
-        ax.set_title("coarse Fig. 3 to t = 0.9 s: error vs cost", fontsize=9)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(args.figure, dpi=120)
+        plot(records, ref_unc, args.figure, args.load)
     return 0
+
+
+def plot(records, ref_unc, path, load):
+    """The Pareto plot: every setting's error against its wall time."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(9.5, 4.8))
+    names = list(SERIES) + ["pair mean"]
+    markers = dict(zip(names, "osD^vP*xhX"))
+    for s in names:
+        rs = [r for r in records if r["series"] == s]
+        if not rs:
+            continue
+        ax.loglog([r["wall_time_s"] for r in rs], [max(r["rel_error"], 1e-7) for r in rs],
+                  markers[s], ls="-" if s in ("mesh", "dt", "pair mean") else "", label=s)
+        for r in rs:
+            ov = r["overrides"]
+            label = (f"{ov['mesh.nx']}×{ov['mesh.ny']}" if "mesh.nx" in ov
+                     else r["run"].split("_")[0])
+            ax.annotate(label,
+                        (r["wall_time_s"], max(r["rel_error"], 1e-7)), fontsize=6,
+                        xytext=(3, 3), textcoords="offset points")
+    for level in (1e-2, 1e-3, 1e-4):
+        ax.axhline(level, color="gray", lw=0.5)
+    if math.isfinite(ref_unc):
+        ax.axhspan(1e-5, ref_unc, color="orange", alpha=0.15,
+                   label=f"below the reference's uncertainty ({ref_unc:.1e})")
+    ax.set_xlabel("wall time (s), 2 cores shared, " + load)
+    ax.set_ylabel("|peak ΔP − reference| / reference")
+    ax.set_ylim(1e-5, 0.2)
+    ax.set_title("coarse Fig. 3 to t = 0.9 s: error vs cost", fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
 
 
 def main(argv=None):

@@ -164,20 +164,53 @@ def test_adopt_files_a_sweep_run_under_the_series_run_with_its_case(tmp_path):
     good = runner.make_case(base, ov, "accuracy_486x54__area_correction=true")
     good["output"]["dir"] = "elsewhere"  # the name and the output directory may differ
     write_run(tmp_path / "sweep" / "area_correction=true", good, 0.3561)
+    # The sweep states the default the mesh series leaves out: still the mesh series' run.
+    plain = runner.make_case(base, dict(ov, **{"capsule.area_correction": False}), "y")
+    write_run(tmp_path / "sweep" / "area_correction=false", plain, 0.3548)
     wrong = runner.make_case(base, dict(ov, **{"time.dt": 5e-4}), "x")  # a key the run lacks
     write_run(tmp_path / "sweep" / "other", wrong, 0.3)
     out = tmp_path / "acc"
-    status = accuracy.main(["adopt", str(tmp_path / "sweep" / "area_correction=true"),
-                            str(tmp_path / "sweep" / "other"), "--base", str(BASE),
-                            "--out", str(out)])
-    assert status == 2  # the second run is no run of the study
-    (rec,) = json.loads((out / "results.json").read_text())
-    assert rec["run"] == "area_correction_mesh=486x54"
-    assert rec["series"] == "area_correction" and rec["fluid"] == "rust"
-    assert rec["class"] == "converged" and rec["peak_pressure_pa"] == 0.3561
+    status = accuracy.main(["adopt"] + [str(tmp_path / "sweep" / d) for d in (
+        "area_correction=true", "area_correction=false", "other")] +
+        ["--base", str(BASE), "--out", str(out)])
+    assert status == 2  # the third run is no run of the study
+    corrected, plain = json.loads((out / "results.json").read_text())
+    assert corrected["run"] == "area_correction_mesh=486x54"
+    assert corrected["series"] == "area_correction" and corrected["fluid"] == "rust"
+    assert corrected["class"] == "converged" and corrected["peak_pressure_pa"] == 0.3561
+    assert plain["run"] == "mesh=486x54_pts=476" and plain["series"] == "mesh"
 
 
 def test_fenicsx_series_run_the_fenicsx_fluid_others_the_rust_one():
     assert {accuracy.fluid_of(s) for s in accuracy.SERIES if s.startswith("fenicsx")} == {
         "fenicsx"}
     assert accuracy.fluid_of("mesh") == accuracy.fluid_of("discretisation") == "rust"
+
+
+def run_record(series, nx, peak, wall=1.0):
+    ny = {81: 9, 122: 14, 162: 18, 243: 27, 486: 54}[nx]
+    return {"series": series, "run": f"{series}_{nx}", "peak_pressure_pa": peak,
+            "peak_time_s": 0.58, "wall_time_s": wall, "mean_coupling_iterations": 3.0,
+            "overrides": {"mesh.nx": nx, "mesh.ny": ny}}
+
+
+def test_space_reference_is_the_mean_of_two_first_order_limits_inside_the_bracket():
+    # q = 0.355 ∓ c h: both series first order from opposite sides, limits 0.355 and 0.3551
+    h = {162: 0.5, 243: 1 / 3, 486: 1 / 6}
+    mesh = [run_record("mesh", nx, 0.355 - 0.003 * x) for nx, x in h.items()]
+    corr = [run_record("area_correction", nx, 0.3551 + 0.002 * x) for nx, x in h.items()]
+    ref, unc, bracket, _ = accuracy.space_reference(mesh, corr)
+    assert ref == pytest.approx(0.35505, rel=1e-9)
+    assert unc == pytest.approx(1e-4 / 0.35505, rel=1e-6) and bracket is None
+    (pair,) = [p for p in accuracy.pairs(mesh, corr) if p["overrides"]["mesh.nx"] == 486]
+    assert pair["peak_pressure_pa"] == pytest.approx(0.5 * (0.3545 + 0.3551 + 0.002 / 6))
+    assert pair["wall_time_s"] == 2.0  # the cost of both runs
+
+
+def test_space_reference_falls_back_to_the_bracket_when_richardson_does_not_fit():
+    mesh = [run_record("mesh", nx, q) for nx, q in ((162, 0.350), (243, 0.353), (486, 0.352))]
+    corr = [run_record("area_correction", nx, q)
+            for nx, q in ((162, 0.360), (243, 0.358), (486, 0.357))]
+    ref, unc, bracket, _ = accuracy.space_reference(mesh, corr)
+    assert bracket == (0.352, 0.357)  # the finest pair
+    assert ref == pytest.approx(0.3545) and unc == pytest.approx(0.0025 / 0.3545)
