@@ -271,8 +271,13 @@ def report(args):
     if not math.isfinite(ref_time) and dts:
         ref_time = dts[-1]["peak_pressure_pa"]
         lines.append(f"Time reference: the smallest dt run ({ref_time:.6f} Pa).")
+    # The space reference is the h → 0 limit at the base dt: the dt error of the base dt
+    # (measured on 81×9) is added to every worst case but the dt series' own.
+    base_dt = [r for r in dts if value(r, "time.dt") == 1e-3]
+    dt_error = abs(base_dt[0]["peak_pressure_pa"] - ref_time) / ref_time if base_dt else 0.0
+    lines.append(f"dt error at dt = 1 ms (on 81×9): {dt_error:.1e}, added to the worst cases.")
     lines += ["", "| series | run | peak ΔP (Pa) | peak t (s) | error vs reference | "
-              "worst case (with the reference's uncertainty) | area drift final | "
+              "worst case (+ reference uncertainty + dt error) | area drift final | "
               "mean iter. | wall (s) |",
               "|---|---|---|---|---|---|---|---|---|"]
     for r in records:
@@ -280,13 +285,14 @@ def report(args):
         q = r["peak_pressure_pa"]
         r["rel_error"] = abs(q - ref) / ref
         # The figure the accuracy levels below are judged by: the error plus the reference's
-        # uncertainty (with a bracket reference: the distance to the bracket's farther end).
+        # uncertainty (with a bracket reference: the distance to the bracket's farther end)
+        # plus the dt error.
         if r["series"] == "dt":
             r["worst_error"] = r["rel_error"]
         elif bracket:
-            r["worst_error"] = max(abs(q - bracket[0]), abs(q - bracket[1])) / ref
+            r["worst_error"] = max(abs(q - bracket[0]), abs(q - bracket[1])) / ref + dt_error
         else:
-            r["worst_error"] = r["rel_error"] + ref_unc
+            r["worst_error"] = r["rel_error"] + ref_unc + dt_error
         worst = f"{r['worst_error']:.2e}" if r["series"] != "dt" else "(dt only)"
         drift = r["area_drift_final"]
         drift = "—" if drift is None else f"{drift:+.4f}"
