@@ -23,16 +23,17 @@
 //! fluid writes into its `fields/`), `coupling_log.csv`, `summary.json`.
 
 pub mod checkpoint;
+mod error;
 pub mod interrupt;
 pub mod output;
+mod run_dir;
 pub mod startup;
 pub mod summary;
 
-use crate::coupling::{Coupler, CouplingError};
+use crate::coupling::Coupler;
 use crate::fluid::{FluidError, FluidSolver};
 use crate::membrane::{
     enclosed_area, front_x, max_tension, perimeter, rear_x, try_correct_area, Membrane,
-    MembraneError,
 };
 use capsule_case::case::{Case, InitialFlow};
 use nalgebra::Vector2;
@@ -40,139 +41,9 @@ use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+pub use error::{error_chain, RunError};
+pub use run_dir::{inspect_run_dir, prepare_run_dir, PreviousRun};
 pub use summary::Summary;
-
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    #[error(
-        "interrupted by a signal (SIGINT or SIGTERM) before step {step} (t = {t:e} s); what was \
-         written so far is valid (continue from a checkpoint with --restart)"
-    )]
-    Interrupted { step: usize, t: f64 },
-    #[error("{}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{context}")]
-    Fluid {
-        context: String,
-        #[source]
-        source: FluidError,
-    },
-    #[error(transparent)]
-    Coupling(#[from] CouplingError),
-    #[error("step {step} (t = {t:e} s)")]
-    Membrane {
-        step: usize,
-        t: f64,
-        #[source]
-        source: MembraneError,
-    },
-    #[error(
-        "{}: holds a finished run (summary.json says complete: true); pass --force to \
-         overwrite it, or --out to choose another directory",
-        dir.display()
-    )]
-    FinishedRunExists { dir: PathBuf },
-    #[error(
-        "{}: no checkpoint to restart from (no checkpoint/run.json; a run writes one every \
-         output.checkpoint_every steps, and 0 means never)",
-        dir.display()
-    )]
-    NoCheckpoint { dir: PathBuf },
-    #[error("{}: the checkpoint is of {what}", dir.display())]
-    CheckpointMismatch { dir: PathBuf, what: String },
-    #[error("{}: not a usable checkpoint: {reason}", path.display())]
-    BadCheckpoint { path: PathBuf, reason: String },
-    #[error(
-        "{}: has a summary.json that is not a capsule run summary ({reason}); pass --force \
-         to overwrite it, or --out to choose another directory",
-        dir.display()
-    )]
-    ForeignRunDirectory { dir: PathBuf, reason: String },
-}
-
-/// What [`prepare_run_dir`] found in the directory.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PreviousRun {
-    None,
-    /// An unfinished run (`complete: false`), replaced.
-    Incomplete,
-    /// A finished or unreadable one, replaced because `force` was given.
-    Forced,
-}
-
-/// Make `dir` ready for a new run. A directory holding a finished run (or a `summary.json`
-/// this program did not write) is refused unless `force`; the outputs of a previous run
-/// (`timeseries.csv`, `coupling_log.csv`, `summary.json`, `membrane/membrane_*`, the files
-/// directly in `fields/`) are removed so that no stale file survives beside the new ones.
-pub fn prepare_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError> {
-    let previous = inspect_run_dir(dir, force)?;
-    for name in ["timeseries.csv", "coupling_log.csv", "summary.json"] {
-        remove_if_present(&dir.join(name))?;
-    }
-    for (sub, prefix) in [("membrane", Some("membrane_")), ("fields", None)] {
-        let Ok(entries) = std::fs::read_dir(dir.join(sub)) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name().to_string_lossy().into_owned();
-            let ours = match prefix {
-                Some(p) => name.starts_with(p),
-                None => true,
-            };
-            if path.is_file() && ours {
-                remove_if_present(&path)?;
-            }
-        }
-    }
-    Ok(previous)
-}
-
-/// What [`prepare_run_dir`] would do, without touching anything: the refusal comes before
-/// any expensive set-up (a fluid server, a factorisation).
-pub fn inspect_run_dir(dir: &Path, force: bool) -> Result<PreviousRun, RunError> {
-    let summary = dir.join("summary.json");
-    let previous = match std::fs::read_to_string(&summary) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => PreviousRun::None,
-        Err(e) => return Err(io_error(&summary)(e)),
-        Ok(text) => {
-            let complete = serde_json::from_str::<serde_json::Value>(&text)
-                .map_err(|e| e.to_string())
-                .and_then(|v| {
-                    v["complete"]
-                        .as_bool()
-                        .ok_or("no `complete` key".to_string())
-                });
-            match (complete, force) {
-                (_, true) => PreviousRun::Forced,
-                (Ok(false), false) => PreviousRun::Incomplete,
-                (Ok(true), false) => {
-                    return Err(RunError::FinishedRunExists {
-                        dir: dir.to_path_buf(),
-                    })
-                }
-                (Err(reason), false) => {
-                    return Err(RunError::ForeignRunDirectory {
-                        dir: dir.to_path_buf(),
-                        reason,
-                    })
-                }
-            }
-        }
-    };
-    Ok(previous)
-}
-
-fn remove_if_present(path: &Path) -> Result<(), RunError> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_error(path)(e)),
-        _ => Ok(()),
-    }
-}
 
 /// How a run is started and when it stops.
 #[derive(Clone, Debug)]
@@ -219,19 +90,6 @@ pub fn run_case(
 enum Ending {
     Complete,
     Stopped(usize),
-}
-
-/// An error and its causes, `a: b: c` (the causes are not repeated in the messages, so that
-/// `{:#}` of the CLI prints each once).
-pub fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        text.push_str(": ");
-        text.push_str(&c.to_string());
-        cause = c.source();
-    }
-    text
 }
 
 /// [`run_case`] with a restart from the run directory's checkpoint and/or a stop.

@@ -127,7 +127,7 @@ impl FluidSolver for RustFem {
     /// Writes `dir/rust_fem.json`: `capsule_fluid::Checkpoint` (the committed unknowns in the
     /// solver's scaled units, `u_prev` for BDF2, the last dt, the step count, the time) as
     /// JSON. Numbers are written in shortest round-trip form and read back with serde_json's
-    /// `float_roundtrip` parser (enabled in this build by `capsule-protocol`; the test
+    /// `float_roundtrip` parser (a feature this crate declares in its Cargo.toml; the test
     /// `checkpoint_json_is_bit_exact` fails if it is not), so the restore is bit for bit.
     fn checkpoint(&mut self, dir: &Path) -> Result<(), FluidError> {
         super::create_dir(dir)?;
