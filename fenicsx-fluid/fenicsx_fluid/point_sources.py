@@ -97,10 +97,20 @@ def pull_back(cell_coords: np.ndarray, points: np.ndarray, guess=None, iteration
 
 class PointSources:
     """Spreading ``b_i += F_j·W_i(X_j)`` and sampling ``u(X_j)`` for the velocity of a mixed
-    space ``W`` (sub-space 0 a 2-vector Lagrange space)."""
+    space ``W`` (sub-space 0 a 2-vector Lagrange space). With ``pressure_gradients`` also the
+    physical gradients of the pressure basis (sub-space 1, a Lagrange space) at the points and
+    the cell diameters, for a stabilisation that tests the point forces with ``∇q``
+    (:meth:`spread_to_pressure`)."""
 
-    def __init__(self, cm: ChannelMesh, W):
+    def __init__(self, cm: ChannelMesh, W, pressure_gradients: bool = False):
         self.cm, self.W = cm, W
+        self._with_pressure = pressure_gradients
+        if pressure_gradients:
+            pe = W.sub(1).element
+            if pe.needs_dof_transformations:
+                raise NotImplementedError("pressure element needs DOF transformations")
+            self._basix_p = pe.basix_element
+            self._dofs_p = W.sub(1).dofmap.list.array.reshape(-1, pe.space_dimension)
         msh = cm.msh
         vx, vy = W.sub(0).sub(0), W.sub(0).sub(1)
         element = vx.element
@@ -120,6 +130,9 @@ class PointSources:
         self.mine = np.empty(0, dtype=np.int64)
         self.reference = np.empty((0, 2))
         self.phi = np.empty((0, self._dofs_x.shape[1]))
+        if self._with_pressure:
+            self.grad_psi = np.empty((0, self._dofs_p.shape[1], 2))
+            self.diameter = np.empty(0)
 
     def set_points(self, points_mm: np.ndarray):
         """Locate the points (mm, (n,2), the same on every rank) and tabulate the basis there.
@@ -141,6 +154,18 @@ class PointSources:
             if len(self.mine)
             else np.empty((0, nd))  # basix asserts on zero points
         )
+        if self._with_pressure and len(self.mine):
+            # ∇ψ = J⁻ᵀ ∇_X ψ with J = ∂x/∂X of the bilinear cell map at the point
+            _, dphi = _q1(self.reference)
+            J = np.einsum("nkd,nke->nde", coords, dphi)
+            dpsi = self._basix_p.tabulate(1, self.reference)[1:3, :, :, 0]  # (2, n, nd)
+            self.grad_psi = np.einsum("ned,enk->nkd", np.linalg.inv(J), dpsi)
+            # UFL's CellDiameter: the largest distance between two vertices
+            d = coords[:, :, None, :] - coords[:, None, :, :]
+            self.diameter = np.sqrt((d**2).sum(-1)).max(axis=(1, 2))
+        elif self._with_pressure:
+            self.grad_psi = np.empty((0, self._dofs_p.shape[1], 2))
+            self.diameter = np.empty(0)
         owners = self.cm.comm.allreduce(len(self.mine), op=MPI.SUM)
         if owners != self.count:
             raise RuntimeError(f"{owners} owners for {self.count} points (partition bug)")
@@ -150,6 +175,13 @@ class PointSources:
         f = np.asarray(forces, dtype=float).reshape(-1, 2)[self.mine]
         np.add.at(array, self._dofs_x[self.cells], f[:, 0:1] * self.phi)
         np.add.at(array, self._dofs_y[self.cells], f[:, 1:2] * self.phi)
+
+    def spread_to_pressure(self, weights: np.ndarray, forces: np.ndarray, array: np.ndarray):
+        """``array[ψ_k] += w_j F_j·∇ψ_k(X_j)`` (``weights`` (n,) per point, all points)."""
+        f = np.asarray(forces, dtype=float).reshape(-1, 2)[self.mine]
+        w = np.asarray(weights, dtype=float)[self.mine]
+        np.add.at(array, self._dofs_p[self.cells],
+                  w[:, None] * np.einsum("nkd,nd->nk", self.grad_psi, f))
 
     def sample(self, array: np.ndarray) -> np.ndarray:
         """``u(X_j) = Σ_i u_i W_i(X_j)`` from a local array of W, summed over ranks: (n,2)."""

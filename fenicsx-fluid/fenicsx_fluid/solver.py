@@ -110,7 +110,7 @@ class FluidSolver:
         self.w = fem.Function(self.W, name="trial")
         self.w_n = fem.Function(self.W, name="committed")
         self.w_nm1 = fem.Function(self.W, name="previous")
-        self.points = PointSources(self.cm, self.W)
+        self.points = PointSources(self.cm, self.W, pressure_gradients=self.disc.stabilised)
         self._build_bcs()
         self._build_step_forms()
         self.dx = ufl.Measure(
@@ -237,9 +237,26 @@ class FluidSolver:
         fem_petsc.assemble_vector(b, self.L_step)
         with b.localForm() as loc:
             self.points.spread(forces_internal, loc.array)
+            if self.disc.stabilised:
+                self.points.spread_to_pressure(
+                    self._point_force_weights(), forces_internal, loc.array
+                )
         fem_petsc.apply_lifting(b, [self.a_step], bcs=[self.bcs])
         b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         fem_petsc.set_bc(b, self.bcs)
+
+    def _point_force_weights(self):
+        """The stabilisation's weights of the point forces in the pressure rows (see
+        ``discretisations/q1_q1_gls.py``), at the current points, for every point."""
+        n = self.points.count
+        mass = self.rho.value * self.c0.value * self.inv_dt.value if self.inertia != "none" else 0.0
+        speed = np.zeros(n)
+        if self.inertia == "full":
+            w = self.e1.value * self.w_n.x.array + self.e2.value * self.w_nm1.x.array
+            speed = np.linalg.norm(self.points.sample(w), axis=1)
+        diameter = np.ones(n)
+        diameter[self.points.mine] = self.points.diameter
+        return self.disc.point_force_weights(mass, self.mu.value, self.rho.value, diameter, speed)
 
     def _solve(self, target):
         self.ksp.solve(self.b, target.vector)

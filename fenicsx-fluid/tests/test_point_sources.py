@@ -92,7 +92,7 @@ def test_spreading_and_sampling_are_adjoint(paper):
     assert abs(b[np.unique(dofs_x)].sum() - f[:, 0].sum()) < 1e-12 * np.abs(f).sum()
 
 
-@pytest.mark.parametrize("discretisation, rtol", [("q2-p1disc", 2e-4), ("q2-q1", 2e-4)])
+@pytest.mark.parametrize("discretisation, rtol", [("q2-p1disc", 2e-4), ("q2-q1", 2e-4), ("q1-q1-gls", 2e-4)])
 def test_pre_stressed_capsule_at_rest_has_the_laplace_jump(make_mesh, discretisation, rtol):
     """Zero inflow, Eq. 18 forces of the uniform pre-stress on a half circle (ends x-only,
     halved): the fluid stays at rest up to spurious currents and the pressure inside exceeds the

@@ -13,10 +13,15 @@ block that keeps the saddle point solvable, and the term vanishes for the exact 
 ``α = 1/3`` and ``h_K`` the cell diameter. ``∇·σ_visc`` of a bilinear field is not zero on
 non-affine cells and is kept.
 
-Limitation: the point forces of the membrane are not in ``r`` (they would add
-``τ F_j·∇q(X_j)`` to the pressure rows): the stabilisation is consistent away from the
-membrane only, and spreading/sampling stay adjoint on the velocity rows. The matrix is not
-symmetric (the ``ρc₀/dt u`` and ``∇·σ`` parts of ``r``), so LU is used.
+The point forces of the membrane are part of ``h``'s side of the strong residual too
+(``r − Σ_j F_j δ(x − X_j)``), so the consistent term adds ``τ(X_j) F_j·∇q(X_j)`` to the
+residual, i.e. ``−τ_j F_j·∇ψ_k(X_j)`` to the pressure rows of the right-hand side
+(:meth:`PspgDiscretisation.point_force_weights`, spread by
+:meth:`fenicsx_fluid.point_sources.PointSources.spread_to_pressure`), with ``τ_j`` of the
+point's cell and the advecting velocity sampled at the point. Without it a pressurised capsule
+at rest loses 4 % of its Laplace jump (the test ``…capsule_at_rest_has_the_laplace_jump``).
+Spreading and sampling stay adjoint on the velocity rows. The matrix is not symmetric (the
+``ρc₀/dt u`` and ``∇·σ`` parts of ``r``), so LU is used.
 """
 
 from dataclasses import dataclass
@@ -45,6 +50,13 @@ class PspgDiscretisation(Discretisation):
             r = r + t.rho * ufl.dot(ufl.grad(t.u), w)
         tau = ALPHA / inv_tau
         return -tau * ufl.inner(r, ufl.grad(t.q)) * t.dx
+
+    def point_force_weights(self, mass, mu, rho, diameter, speed):
+        """``−τ_j`` at the membrane points (numpy): ``mass`` = ρc₀/dt (0 when steady), ``mu``,
+        ``rho`` in the solver's units, the cells' ``diameter`` and the advecting ``speed``
+        |w(X_j)| (zeros without convection), both (n,)."""
+        inv_tau = mass + 4.0 * mu / diameter**2 + 2.0 * rho * speed / diameter
+        return -ALPHA / inv_tau
 
 
 DISCRETISATION = PspgDiscretisation(
