@@ -5,6 +5,11 @@ XDMF wants vertex data on the geometry's degree, so u and p are interpolated int
 (vertex values: exact for the Lagrange fields, which have DOFs at the vertices; for the
 discontinuous DPC pressure the value at a vertex is the one of one of its cells). The mesh is
 written once, then ``write_function(·, t)`` each output step (as the dolfinx demos do).
+
+A run restarted from a checkpoint writes a new series, ``fields/fields_restart_NNNNNN.xdmf``
+(NNNNNN the checkpoint's step), so that the series written before the interruption stays as it
+was and readable (it may hold steps past the checkpoint, superseded by the restarted run's).
+Appending to it instead would fail on those steps: their HDF5 datasets already exist.
 """
 
 from __future__ import annotations
@@ -19,12 +24,13 @@ from dolfinx import fem, io
 class FieldWriter:
     """Appends u and p of the solver's mixed function to one XDMF time series."""
 
-    def __init__(self, solver, out_dir: Path):
+    def __init__(self, solver, out_dir: Path, restart_step=None):
         from .solver import UNITS
 
         self.solver, self.out_dir, self.units = solver, Path(out_dir), UNITS
         msh = solver.cm.msh
-        self.path = self.out_dir / "fields" / "fields.xdmf"
+        name = "fields.xdmf" if restart_step is None else f"fields_restart_{restart_step:06d}.xdmf"
+        self.path = self.out_dir / "fields" / name
         if msh.comm.rank == 0:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         msh.comm.barrier()

@@ -125,6 +125,7 @@ class FluidSolver:
         self._inlet_p = {}
         self._steady = None
         self._writer = None
+        self._restored_at = None  # the step of the checkpoint set_state restored, if any
         self.committed_steps, self.t, self.last_dt = 0, 0.0, None
         self._trial_dt = None
         self._matrix_key = None
@@ -374,11 +375,12 @@ class FluidSolver:
     # ---- output and checkpoints -----------------------------------------------------
 
     def write_fields(self, out_dir, step: int, t: float):
-        """Committed u (m/s) and p (Pa) at time t into ``out_dir/fields/fields.xdmf``."""
+        """Committed u (m/s) and p (Pa) at time t into ``out_dir/fields/fields.xdmf`` (after a
+        :meth:`set_state`, into ``fields_restart_NNNNNN.xdmf``: see :mod:`.output`)."""
         from .output import FieldWriter
 
         if self._writer is None or self._writer.out_dir != Path(out_dir):
-            self._writer = FieldWriter(self, Path(out_dir))
+            self._writer = FieldWriter(self, Path(out_dir), self._restored_at)
         self._writer.write(self.w_n, step, t)
 
     def state(self) -> dict:
@@ -402,6 +404,7 @@ class FluidSolver:
             fn.x.array[:n] = a
             fn.x.scatter_forward()
         self.committed_steps = int(state["committed_steps"])
+        self._restored_at, self._writer = self.committed_steps, None
         self.t = float(state["t"])
         dt = float(state["last_dt"])
         self.last_dt = None if np.isnan(dt) else dt

@@ -72,3 +72,27 @@ def test_fields_are_written_in_si(make_mesh, tmp_path):
     order = np.argsort(ys)
     mean = np.trapz(p[inlet][order], ys[order]) / 0.5e-3
     assert abs(mean / s.inlet_pressure(s.w_n) - 1) < 0.05
+
+
+def test_a_restored_run_writes_a_new_series_and_keeps_the_old_one(make_mesh, tmp_path):
+    from fenicsx_fluid.case import load_case
+    from fenicsx_fluid.solver import FluidSolver
+
+    case, mesh_dir = make_mesh(mesh={"nx": 27, "ny": 3})
+    s = FluidSolver(load_case(case), mesh_dir)
+    s.initialise()
+    for step in (1, 2, 3):  # the interrupted run wrote 3 steps; its checkpoint is at step 2
+        s.solve_step(1e-3, np.zeros((0, 2)), np.zeros((0, 2)))
+        s.commit()
+        if step == 2:
+            saved = s.state()
+        s.write_fields(tmp_path, step, step * 1e-3)
+    before = (tmp_path / "fields" / "fields.xdmf").read_text()
+    r = FluidSolver(load_case(case), mesh_dir)
+    r.set_state(saved)
+    r.solve_step(1e-3, np.zeros((0, 2)), np.zeros((0, 2)))
+    r.commit()
+    r.write_fields(tmp_path, 3, 3e-3)  # step 3 again: its datasets exist in fields.h5
+    assert (tmp_path / "fields" / "fields.xdmf").read_text() == before
+    new = (tmp_path / "fields" / "fields_restart_000002.xdmf").read_text()
+    assert new.count("fields_restart_000002.h5:/Function/u/") == 1 and 'Value="0.003' in new
