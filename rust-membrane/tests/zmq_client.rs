@@ -205,6 +205,7 @@ fn hung_server_gets_the_full_timeout() {
     }
     let dir = run_dir("hang");
     let server = Server::start(&dir, STAND_IN, 30.0);
+    server.wait_listening(Duration::from_secs(60)); // the 2 s below are for the hang only
     let mut fluid = connect(
         &server,
         ClientOptions {
@@ -448,7 +449,13 @@ fn failed_start_and_mismatched_case_are_reported_at_once() {
     )
     .err()
     .expect("connect to a server that exited");
-    assert!(start.elapsed() < Duration::from_secs(10));
+    // Noticed by the liveness check, not the 60 s timeout (Python's start and exit alone took
+    // over 10 s on the loaded machine once).
+    assert!(
+        start.elapsed() < Duration::from_secs(30),
+        "{:?}",
+        start.elapsed()
+    );
     match err {
         FluidError::Peer(m) => assert!(m.contains("exit status: 2") && m.contains("hello"), "{m}"),
         other => panic!("{other:?}"),

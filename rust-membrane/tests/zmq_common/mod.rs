@@ -91,6 +91,20 @@ impl Server {
         self.child.as_ref().unwrap().id()
     }
 
+    /// Wait until the server has bound its socket (its log says "listening on"), so that a
+    /// test's short timeout does not include Python's start-up on a loaded machine.
+    pub fn wait_listening(&self, within: std::time::Duration) {
+        let start = std::time::Instant::now();
+        while !self.log_text().contains("listening on") {
+            assert!(
+                start.elapsed() < within,
+                "the server did not start listening within {within:?}; log:\n{}",
+                self.log_text()
+            );
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    }
+
     pub fn log_text(&self) -> String {
         std::fs::read_to_string(&self.log).unwrap_or_default()
     }
