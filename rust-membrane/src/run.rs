@@ -414,6 +414,7 @@ fn time_loop(
     let (dt, end) = (case.time.dt, case.time.end);
     let snapshots = out_dir.join("membrane");
     let mut last_print = Instant::now();
+    let mut previous_short = false; // the last step was shorter than dt (a retry's)
     while t < end - 1e-9 * dt {
         if interrupt::requested() {
             return Err(RunError::Interrupted { step: step + 1, t });
@@ -464,7 +465,9 @@ fn time_loop(
         let r = series_row(&membrane, &x, (step, t, report.dt, p), iterations, residual);
         series.row(&r.csv())?;
         summary.record_step(iterations, t);
-        summary.record_pressure(t, p);
+        let short = report.dt < dt_step * (1.0 - 1e-9) || !report.rejected.is_empty();
+        summary.record_pressure(t, p, short || previous_short);
+        previous_short = short;
         summary.area_drift.record(r.area, area0);
 
         let front = front_x(&x);

@@ -262,6 +262,17 @@ fn rejected_steps_are_retried_with_half_the_step_and_the_run_returns_to_the_grid
     assert!(summary.rejected_steps >= 1);
     let (_, rows) = read_csv(&dir.join("timeseries.csv"));
     assert_eq!(rows[1][2], 0.5 * DT, "first step halved");
+    // The retried step and the step back to the grid are flagged if the peak is one of them.
+    let short: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[2] < DT * (1.0 - 1e-9))
+        .map(|r| r[1])
+        .collect();
+    let peak_t = summary.peak_time_s.expect("a peak");
+    assert_eq!(
+        summary.peak_after_retry,
+        short.iter().any(|&t| (t - peak_t).abs() < 1e-15)
+    );
     assert!((rows.last().unwrap()[1] - steps as f64 * DT).abs() < 1e-15);
     assert_eq!(summary.steps, rows.len() - 1);
     let log = std::fs::read_to_string(dir.join("coupling_log.csv")).unwrap();

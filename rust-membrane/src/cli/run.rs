@@ -267,6 +267,10 @@ pub(crate) fn report(summary: &Summary, dir: &Path) -> anyhow::Result<()> {
             .blocking_factor
             .map_or("-".into(), |f| format!("{f:.4}"))
     );
+    if summary.peak_after_retry {
+        text += "  the peak is at a retried (halved) step or the step after one: it may be the \
+                 transient of the step change; check it against timeseries.csv\n";
+    }
     text += &format!(
         "  area drift {:+.3e} (max {:.3e}); results in {}\n",
         summary.area_drift.last,

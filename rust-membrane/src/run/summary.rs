@@ -40,6 +40,12 @@ pub struct Summary {
     /// Largest inlet pressure over `t ≥ startup_excluded_until_s` (Pa).
     pub peak_pressure_pa: Option<f64>,
     pub peak_time_s: Option<f64>,
+    /// The peak's step is a short step of a retry (a rejected step redone with dt/2, or the
+    /// step back to the time grid) or the step right after one: its pressure may be the
+    /// transient of the step-size change rather than the flow's maximum (seen with
+    /// `q1-q1-gls`, docs/STUDIES.md §3); check it against `timeseries.csv`.
+    #[serde(default)]
+    pub peak_after_retry: bool,
     pub single_phase_pressure_pa: Option<f64>,
     /// `single_phase_pressure_pa / peak_pressure_pa`.
     pub blocking_factor: Option<f64>,
@@ -79,6 +85,7 @@ impl Summary {
             error: None,
             peak_pressure_pa: None,
             peak_time_s: None,
+            peak_after_retry: false,
             single_phase_pressure_pa: None,
             blocking_factor: None,
             startup_excluded_until_s: None,
@@ -97,8 +104,10 @@ impl Summary {
         }
     }
 
-    /// Take the inlet pressure `p` at time `t` into the peak if `t` is past the start-up.
-    pub fn record_pressure(&mut self, t: f64, p: f64) {
+    /// Take the inlet pressure `p` at time `t` into the peak if `t` is past the start-up;
+    /// `after_retry`: the step is a retry's short step or follows one (see
+    /// [`Summary::peak_after_retry`]).
+    pub fn record_pressure(&mut self, t: f64, p: f64, after_retry: bool) {
         let Some(t_startup) = self.startup_excluded_until_s else {
             return;
         };
@@ -106,6 +115,7 @@ impl Summary {
         if t >= t_startup && higher {
             self.peak_pressure_pa = Some(p);
             self.peak_time_s = Some(t);
+            self.peak_after_retry = after_retry;
             self.blocking_factor = self.single_phase_pressure_pa.map(|s| s / p);
         }
     }
@@ -130,5 +140,30 @@ impl Summary {
         text.push('\n');
         std::fs::write(&tmp, text).map_err(io_error(&tmp))?;
         std::fs::rename(&tmp, &path).map_err(io_error(&path))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_peak_says_whether_it_came_from_a_retry() {
+        let case = capsule_case::case::Case::from_str(
+            include_str!("../../../cases/ci/fig3_coarse.toml"),
+            "fig3_coarse.toml",
+        )
+        .unwrap();
+        let mut s = Summary::new(&case, "test".into());
+        s.startup_excluded_until_s = Some(0.05);
+        s.record_pressure(0.04, 9.0, true); // in the start-up: not searched
+        assert_eq!(s.peak_pressure_pa, None);
+        s.record_pressure(0.1, 1.0, false);
+        s.record_pressure(0.2, 2.0, true);
+        assert_eq!((s.peak_pressure_pa, s.peak_after_retry), (Some(2.0), true));
+        s.record_pressure(0.3, 1.5, false); // lower: the flagged peak stands
+        assert!(s.peak_after_retry);
+        s.record_pressure(0.4, 3.0, false);
+        assert_eq!((s.peak_time_s, s.peak_after_retry), (Some(0.4), false));
     }
 }
