@@ -135,6 +135,26 @@ def report(result):
     return "\n".join(lines)
 
 
+def compare(result, other):
+    """f of the runs both sweeps have (same Ca_s, ā, α), e.g. the paper mesh against a coarse
+    mesh: lines of both f and their relative difference, and the largest one."""
+    key = lambda p: (p["ca"], p["a_bar"], p["alpha"])  # noqa: E731
+    theirs = {key(p): p["f"] for p in other["points"]}
+    lines, worst = [f"{'ā':>6} {'α':>7} {'Ca_s':>8} {'f':>9} {'f other':>9} {'rel. diff':>10}"], []
+    for p in sorted(result["points"], key=lambda p: (p["a_bar"], p["alpha"], p["ca"])):
+        if key(p) in theirs:
+            d = theirs[key(p)] / p["f"] - 1
+            worst.append((abs(d), p["run_id"]))
+            lines.append(f"{p['a_bar']:6.4g} {p['alpha']:7.4g} {p['ca']:8.4g} {p['f']:9.5f} "
+                         f"{theirs[key(p)]:9.5f} {d:+10.2e}")
+    if worst:
+        d, run = max(worst)
+        lines.append(f"{len(worst)} runs in both; largest relative difference {d:.2e} ({run})")
+    else:
+        lines.append("no run in both sweeps")
+    return "\n".join(lines)
+
+
 def plot(result, out):
     import matplotlib
     matplotlib.use("Agg")
@@ -176,13 +196,20 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("sweep_dir", help="directory written by `capsule sweep`")
     parser.add_argument("-o", "--output", default="docs/fig5.png", help="PNG to write")
+    parser.add_argument("--compare", metavar="OTHER_SWEEP_DIR",
+                        help="also print f against another sweep of the same grid (e.g. a "
+                             "coarser mesh)")
     args = parser.parse_args(argv)
     try:
         result = analyse(args.sweep_dir)
+        other = analyse(args.compare) if args.compare else None
     except cr.ResultsError as e:
         print(f"fig5: {e}", file=sys.stderr)
         return 2
     print(report(result))
+    if other:
+        print(f"\nagainst {args.compare}:")
+        print(compare(result, other))
     plot(result, args.output)
     print(f"wrote {args.output}")
     return 0

@@ -296,6 +296,15 @@ def test_fig5_names_the_family_that_breaks_a_claim_and_forms_f_when_missing(tmp_
     assert "8 of 9 families -> DOES NOT hold" in printed
 
 
+def test_fig5_compares_the_runs_two_sweeps_share(tmp_path):
+    fine = make_fig5_sweep(tmp_path / "fine")
+    coarse = make_fig5_sweep(tmp_path / "coarse", lambda ca, a, al: f_model(ca, a, al) * (
+        1.02 if (ca, a, al) == (0.02, 1.63, 0.1) else 1.0))
+    text = fig5.compare(fig5.analyse(fine), fig5.analyse(coarse))
+    assert "45 runs in both; largest relative difference 2.00e-02" in text
+    assert "capillary_number=0.02__pre_inflation=0.1__radius_ratio=1.63" in text.splitlines()[-1]
+
+
 def test_fig5_reads_the_table_the_rust_sweep_writes(tmp_path):
     """The header `capsule sweep` writes (rust-membrane/src/sweep/table.rs), a failed run with
     empty cells and a quoted error."""
