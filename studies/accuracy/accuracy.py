@@ -43,6 +43,8 @@ END_S = 0.9
 MESHES = [(81, 9, 80), (122, 14, 120), (162, 18, 160), (243, 27, 238), (486, 54, 476)]
 # The old transfer and accelerator (before issue 10): Q2-basis sampling, IQN-ILS.
 BASIS = {"coupling.sampling": "basis", "coupling.scheme": "iqn-ils"}
+# What a case with one of the other elements gets by default: the basis sampling, IQN-IMVJ.
+BASIS_DEFAULT = {"coupling.sampling": "basis"}
 SERIES = {
     # The base: stream-function sampling, adjoint spreading, IQN-IMVJ (the defaults).
     "mesh": [(f"mesh={nx}x{ny}_pts={pts}", {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": pts})
@@ -59,20 +61,36 @@ SERIES = {
     "dt bdf2": [(f"bdf2_dt={dt:g}", {"time.dt": dt, "fluid.time_scheme": "bdf2"})
                 for dt in (2e-3, 1e-3, 5e-4, 2.5e-4)],
     "points": [(f"pts={p}", {"capsule.points": p}) for p in (40, 160)],
-    "discretisation": [(f"disc=q2-q1_mesh={nx}x{ny}", {"fluid.discretisation": "q2-q1",
-                                                      "mesh.nx": nx, "mesh.ny": ny,
-                                                      "capsule.points": pts})
+    # Elements whose cells do not conserve mass: with the basis sampling, their default
+    # (docs/PHYSICS.md §7), then, as measured first, with the stream function ("ψ": its wall
+    # value needs equal column fluxes, which these elements do not give).
+    "discretisation": [(f"disc=q2-q1_basis_mesh={nx}x{ny}",
+                        dict(BASIS_DEFAULT, **{"fluid.discretisation": "q2-q1", "mesh.nx": nx,
+                                       "mesh.ny": ny, "capsule.points": pts}))
                        for nx, ny, pts in MESHES[:3]],
+    "discretisation ψ": [(f"disc=q2-q1_mesh={nx}x{ny}", {"fluid.discretisation": "q2-q1",
+                                                        "mesh.nx": nx, "mesh.ny": ny,
+                                                        "capsule.points": pts})
+                         for nx, ny, pts in MESHES[:3]],
     # The FEniCSx fluid, coupled over ZeroMQ (`capsule run --fluid fenicsx`): the same
     # Q2–P1disc (its cost next to the Rust one's), and the two elements only FEniCSx has.
     "fenicsx": [(f"fenicsx_mesh={nx}x{ny}", {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": pts})
                 for nx, ny, pts in MESHES[:2]],
-    "fenicsx q3-q2": [(f"fenicsx_disc=q3-q2_mesh={nx}x{ny}",
-                       {"fluid.discretisation": "q3-q2", "mesh.nx": nx, "mesh.ny": ny,
-                        "capsule.points": pts}) for nx, ny, pts in MESHES[:2]],
-    "fenicsx q1-q1-gls": [(f"fenicsx_disc=q1-q1-gls_mesh={nx}x{ny}",
-                           {"fluid.discretisation": "q1-q1-gls", "mesh.nx": nx, "mesh.ny": ny,
-                            "capsule.points": pts}) for nx, ny, pts in MESHES[:2]],
+    "fenicsx q3-q2": [(f"fenicsx_disc=q3-q2_basis_mesh={nx}x{ny}",
+                       dict(BASIS_DEFAULT, **{"fluid.discretisation": "q3-q2", "mesh.nx": nx,
+                                      "mesh.ny": ny, "capsule.points": pts}))
+                      for nx, ny, pts in MESHES[:2]],
+    "fenicsx q3-q2 ψ": [(f"fenicsx_disc=q3-q2_mesh={nx}x{ny}",
+                         {"fluid.discretisation": "q3-q2", "mesh.nx": nx, "mesh.ny": ny,
+                          "capsule.points": pts}) for nx, ny, pts in MESHES[:2]],
+    "fenicsx q1-q1-gls": [(f"fenicsx_disc=q1-q1-gls_basis_mesh={nx}x{ny}",
+                           dict(BASIS_DEFAULT, **{"fluid.discretisation": "q1-q1-gls", "mesh.nx": nx,
+                                          "mesh.ny": ny, "capsule.points": pts}))
+                          for nx, ny, pts in MESHES[:2]],
+    "fenicsx q1-q1-gls ψ": [(f"fenicsx_disc=q1-q1-gls_mesh={nx}x{ny}",
+                             {"fluid.discretisation": "q1-q1-gls", "mesh.nx": nx,
+                              "mesh.ny": ny, "capsule.points": pts})
+                            for nx, ny, pts in MESHES[:2]],
     "tolerance": [(f"tol={tol:g}", {"coupling.tolerance": tol}) for tol in (1e-2, 1e-4)],
 }
 
@@ -325,8 +343,9 @@ def plot(records, ref_unc, path, load):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(9.5, 4.8))
-    names = list(SERIES) + ["pair mean"]
-    markers = dict(zip(names, "osD^vP*xhX"))
+    # The stream function on elements it does not suit is in the table, not in the plot.
+    names = [n for n in SERIES if "ψ" not in n] + ["pair mean"]
+    markers = dict(zip(names, "osD^vP*xhX<>dp"))
     for s in names:
         rs = [r for r in records if r["series"] == s]
         if not rs:
