@@ -92,6 +92,15 @@ SERIES = {
                               "mesh.ny": ny, "capsule.points": pts})
                             for nx, ny, pts in MESHES[:2]],
     "tolerance": [(f"tol={tol:g}", {"coupling.tolerance": tol}) for tol in (1e-2, 1e-4)],
+    # The coupling's cost (issue 11): IQN-ILS against the default IQN-IMVJ on the same
+    # sampling, and the softer capsule (Ca_s = 0.02), on the coarse and the paper mesh.
+    "coupling": [(f"{name}_mesh={nx}x{ny}", dict(ov, **{"mesh.nx": nx, "mesh.ny": ny,
+                                                        "capsule.points": pts}))
+                 for name, ov in (("ils", {"coupling.scheme": "iqn-ils"}),
+                                  ("ca0.02", {"capsule.capillary_number": 0.02}),
+                                  ("ca0.02_tol=0.01", {"capsule.capillary_number": 0.02,
+                                                       "coupling.tolerance": 1e-2}))
+                 for nx, ny, pts in (MESHES[0], MESHES[3])],
 }
 
 
@@ -260,6 +269,8 @@ def report(args):
                if r["class"] in ("converged", "recovered")]
     by = {r["run"]: r for r in records}
     series = {name: [by[rid] for rid, _ in items if rid in by] for name, items in SERIES.items()}
+    # The coupling series is a cost study (another scene at Ca_s = 0.02): its own table below.
+    records = [r for r in records if r.get("series") != "coupling"]
     mesh, basis, dts = series["mesh"], series["basis"], series["dt"]
     lines = []
     ref_space, ref_unc, ref_lines = space_reference(basis, mesh)
@@ -316,6 +327,7 @@ def report(args):
                          f"wall {r['wall_time_s']:.1f} s vs {twin['wall_time_s']:.1f} s "
                          f"({r['wall_time_s'] / twin['wall_time_s']:.2f}×)")
     lines.append("")
+    lines += coupling_table(series["coupling"], mesh)
     for level in (1e-2, 1e-3, 1e-4):
         ok = [r for r in records if not r["series"].startswith("dt") and r["worst_error"] <= level]
         if math.isfinite(ref_unc) and level < ref_unc:
@@ -337,6 +349,31 @@ def report(args):
     return 0
 
 
+def coupling_table(cost, mesh):
+    """Iterations a step per scheme, Ca_s and tolerance, and how far each run's peak is from its
+    twin's: the same mesh and scene with IQN-IMVJ at the default tolerance 1e-3."""
+    if not cost:
+        return []
+    lines = ["| run | Ca_s | scheme | tolerance | mean iter. | peak ΔP (Pa) | vs its twin | "
+             "wall (s) |", "|---|---|---|---|---|---|---|---|"]
+    base = [m for m in mesh if value(m, "mesh.nx") in {value(c, "mesh.nx") for c in cost}]
+    for r in base + cost:
+        ov = r["overrides"]
+        ca = ov.get("capsule.capillary_number", 0.06)
+        tol = ov.get("coupling.tolerance", 1e-3)
+        twin = next((t for t in base + cost if t is not r
+                     and value(t, "mesh.nx") == value(r, "mesh.nx")
+                     and t["overrides"].get("capsule.capillary_number", 0.06) == ca
+                     and "coupling.scheme" not in t["overrides"]
+                     and "coupling.tolerance" not in t["overrides"]), None)
+        diff = (f"{r['peak_pressure_pa'] / twin['peak_pressure_pa'] - 1:+.1e}"
+                if twin and r in cost and twin is not r else "—")
+        lines.append(f"| {r['run']} | {ca:g} | {ov.get('coupling.scheme', 'iqn-imvj')} | "
+                     f"{tol:g} | {r['mean_coupling_iterations']:.2f} | "
+                     f"{r['peak_pressure_pa']:.6f} | {diff} | {r['wall_time_s']:.1f} |")
+    return lines + [""]
+
+
 def plot(records, ref_unc, path, load):
     """The Pareto plot: every setting's error against its wall time."""
     import matplotlib
@@ -344,7 +381,7 @@ def plot(records, ref_unc, path, load):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(9.5, 4.8))
     # The stream function on elements it does not suit is in the table, not in the plot.
-    names = [n for n in SERIES if "ψ" not in n] + ["pair mean"]
+    names = [n for n in SERIES if "ψ" not in n and n != "coupling"] + ["pair mean"]
     markers = dict(zip(names, "osD^vP*xhX<>dp"))
     for s in names:
         rs = [r for r in records if r["series"] == s]

@@ -234,3 +234,18 @@ def test_space_reference_without_a_converging_basis_series_is_its_finest_run():
     basis = [run_record("basis", nx, q) for nx, q in ((162, 0.350), (243, 0.353), (486, 0.352))]
     ref, unc, _ = accuracy.space_reference(basis, [])
     assert ref == 0.352 and math.isnan(unc)
+
+
+def test_coupling_table_compares_each_run_with_its_imvj_twin_at_the_same_scene():
+    mesh = [run_record("mesh", 81, 0.36)]
+    ils = dict(run_record("coupling", 81, 0.36 * (1 + 2e-5)), run="ils_81")
+    ils["overrides"] = dict(ils["overrides"], **{"coupling.scheme": "iqn-ils"})
+    soft = dict(run_record("coupling", 81, 0.42), run="ca_81")
+    soft["overrides"] = dict(soft["overrides"], **{"capsule.capillary_number": 0.02})
+    loose = dict(run_record("coupling", 81, 0.42 * (1 - 3e-4)), run="ca_tol_81")
+    loose["overrides"] = dict(soft["overrides"], **{"coupling.tolerance": 1e-2})
+    rows = {line.split(" | ")[0][2:]: line for line in
+            accuracy.coupling_table([ils, soft, loose], mesh)[2:] if line}
+    assert "| +2.0e-05 |" in rows["ils_81"]     # against the Ca_s = 0.06 IMVJ run
+    assert "| -3.0e-04 |" in rows["ca_tol_81"]  # against the Ca_s = 0.02 one, not the 0.06
+    assert "| — |" in rows["ca_81"] and "| — |" in rows["mesh_81"]  # the twins themselves
