@@ -93,10 +93,12 @@ SERIES = {
                             for nx, ny, pts in MESHES[:2]],
     "tolerance": [(f"tol={tol:g}", {"coupling.tolerance": tol}) for tol in (1e-2, 1e-4)],
     # The coupling's cost (issue 11): IQN-ILS against the default IQN-IMVJ on the same
-    # sampling, and the softer capsule (Ca_s = 0.02), on the coarse and the paper mesh.
+    # sampling, the linear predictor, and the softer capsule (Ca_s = 0.02), on the coarse and
+    # the paper mesh.
     "coupling": [(f"{name}_mesh={nx}x{ny}", dict(ov, **{"mesh.nx": nx, "mesh.ny": ny,
                                                         "capsule.points": pts}))
                  for name, ov in (("ils", {"coupling.scheme": "iqn-ils"}),
+                                  ("linear_predictor", {"coupling.predictor": "linear-velocity"}),
                                   ("ca0.02", {"capsule.capillary_number": 0.02}),
                                   ("ca0.02_tol=0.01", {"capsule.capillary_number": 0.02,
                                                        "coupling.tolerance": 1e-2}))
@@ -354,8 +356,8 @@ def coupling_table(cost, mesh):
     twin's: the same mesh and scene with IQN-IMVJ at the default tolerance 1e-3."""
     if not cost:
         return []
-    lines = ["| run | Ca_s | scheme | tolerance | mean iter. | peak ΔP (Pa) | vs its twin | "
-             "wall (s) |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| run | Ca_s | scheme | predictor | tolerance | mean iter. | peak ΔP (Pa) | "
+             "vs its twin | wall (s) |", "|---|---|---|---|---|---|---|---|---|"]
     base = [m for m in mesh if value(m, "mesh.nx") in {value(c, "mesh.nx") for c in cost}]
     for r in base + cost:
         ov = r["overrides"]
@@ -364,12 +366,11 @@ def coupling_table(cost, mesh):
         twin = next((t for t in base + cost if t is not r
                      and value(t, "mesh.nx") == value(r, "mesh.nx")
                      and t["overrides"].get("capsule.capillary_number", 0.06) == ca
-                     and "coupling.scheme" not in t["overrides"]
-                     and "coupling.tolerance" not in t["overrides"]), None)
+                     and not any(k.startswith("coupling.") for k in t["overrides"])), None)
         diff = (f"{r['peak_pressure_pa'] / twin['peak_pressure_pa'] - 1:+.1e}"
                 if twin and r in cost and twin is not r else "—")
         lines.append(f"| {r['run']} | {ca:g} | {ov.get('coupling.scheme', 'iqn-imvj')} | "
-                     f"{tol:g} | {r['mean_coupling_iterations']:.2f} | "
+                     f"{ov.get('coupling.predictor', 'constant-velocity')} | {tol:g} | {r['mean_coupling_iterations']:.2f} | "
                      f"{r['peak_pressure_pa']:.6f} | {diff} | {r['wall_time_s']:.1f} |")
     return lines + [""]
 
