@@ -94,6 +94,24 @@ fn check_json_is_the_case_with_derived_values() {
 }
 
 #[test]
+fn check_prints_the_cost_estimate_it_refuses_cases_by() {
+    // The paper mesh: 6561 cells, 2·487·55 + 3·6561 = 73 253 Q2–P1disc unknowns (the Rust
+    // fluid's count), 2000 steps, IMVJ over 2·238 unknowns: (476)²·8 B = 1.8 MB.
+    let out = stdout(&capsule(&["check", "cases/paper/fig3.toml"]));
+    for expected in [
+        "cost (estimated from the keys",
+        "fluid = 6561 cells, 73253 unknowns",
+        "coupling = 2 MB",
+        "time loop = 2000 steps",
+    ] {
+        assert!(out.contains(expected), "`{expected}` not in:\n{out}");
+    }
+    let single = stdout(&capsule(&["check", "cases/ci/single_phase_coarse.toml"]));
+    assert!(single.contains("fluid = 729 cells"), "{single}");
+    assert!(!single.contains("coupling = "), "{single}");
+}
+
+#[test]
 fn check_single_phase_has_no_capsule_rows() {
     let o = capsule(&["check", "cases/ci/single_phase_coarse.toml"]);
     let out = stdout(&o);

@@ -351,11 +351,58 @@ impl AsTable for Resolved<'_> {
             ),
         );
 
+        cost_section(&mut t, case);
+
         for w in &self.warnings {
             t.line("");
             t.line(&format!("warning: {w}"));
         }
         t.out
+    }
+}
+
+/// What the run will cost, estimated from the keys before anything is allocated (the
+/// estimate `capsule run` refuses a case by: `capsule_case::case::limits`).
+fn cost_section(t: &mut Table, case: &Case) {
+    use capsule_case::case::limits::{bytes, machine_memory, Estimate};
+    let e = Estimate::of(case);
+    t.section("cost (estimated from the keys, before anything is allocated)");
+    t.text(
+        "fluid",
+        &format!("{} cells, {} unknowns", e.cells, e.unknowns),
+        &format!(
+            "LDLᵀ factor ≈ {:.1} M entries, memory ≈ {}",
+            e.factor_entries / 1e6,
+            bytes(e.fluid_bytes)
+        ),
+    );
+    if e.coupling_bytes > 0.0 {
+        t.text(
+            "coupling",
+            &bytes(e.coupling_bytes),
+            "IQN-IMVJ's inverse Jacobian, (2N)² doubles",
+        );
+    }
+    let memory = machine_memory().map_or("unknown".to_string(), bytes);
+    t.text(
+        "time loop",
+        &format!("{:.0} steps", e.steps),
+        &format!(
+            "≈ {} of wall time with the Rust fluid (order of magnitude; machine memory {})",
+            duration(e.seconds),
+            memory
+        ),
+    );
+}
+
+/// `45 s`, `12 min`, `3.2 h`: an estimate's duration, rounded as it deserves.
+fn duration(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
     }
 }
 
