@@ -349,3 +349,52 @@ print(len(v.points), v.cells[0].type, len(v.cells[0].data), f.cells[0].type,
         "6832 quad 6561 line [(1, 27), (2, 27), (3, 243), (4, 243)]"
     );
 }
+
+#[test]
+fn fields_vtu_gives_meshio_the_point_data_bit_for_bit_and_the_time() {
+    use capsule_case::mesh::vtu::PointArray;
+    let Some(py) = meshio() else { return };
+    let m = mesh(81, 9);
+    // Values with all their digits: what is read back must be the same doubles.
+    let p: Vec<f64> = m
+        .nodes
+        .iter()
+        .map(|[x, y]| (x * 1e3).sin() / (1.0 + y))
+        .collect();
+    let u: Vec<[f64; 2]> = m.nodes.iter().map(|[x, y]| [x / 3.0, -y * 7.0]).collect();
+    let mut grid = m.vtu_grid();
+    grid.point_data = vec![("p", PointArray::Scalar(&p)), ("u", PointArray::Vector(&u))];
+    grid.time = Some(0.123456789012345);
+    let path = tmp("fields.vtu");
+    grid.write(&path).unwrap();
+    let xml = std::fs::read_to_string(&path).unwrap();
+    assert!(xml.contains("Name=\"TimeValue\""), "{}", &xml[..400]);
+    assert!(xml.contains(">1.23456789012345e-1<"), "{}", &xml[..400]);
+    let script = r#"
+import sys, meshio, numpy as np
+v = meshio.read(sys.argv[1])
+np.save(sys.argv[2], np.column_stack([v.point_data["p"], v.point_data["u"]]))
+"#;
+    let npy = tmp("fields_read.npy");
+    let out = Command::new(py)
+        .args(["-c", script])
+        .args([&path, &npy])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The .npy of a float64 (N, 4) array: a header, then the doubles little-endian.
+    let bytes = std::fs::read(&npy).unwrap();
+    let header = u16::from_le_bytes([bytes[8], bytes[9]]) as usize + 10;
+    let read: Vec<f64> = bytes[header..]
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(read.len(), 4 * m.nodes.len());
+    for (k, row) in read.chunks_exact(4).enumerate() {
+        assert_eq!(row, [p[k], u[k][0], u[k][1], 0.0], "point {k}");
+    }
+}

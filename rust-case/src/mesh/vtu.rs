@@ -1,6 +1,9 @@
-//! ASCII VTU (VTK XML unstructured grid) files of the mesh, for ParaView: the quads
-//! (`mesh.vtu`, cell data `cell` = the cell index `c = j·nx + i`) and the boundary lines
-//! (`facets.vtu`, cell data `marker` = the facet marker 1–4). Lengths in metres, z = 0.
+//! ASCII VTU (VTK XML unstructured grid) files, for ParaView: the one writer of the project.
+//! The mesh's quads (`mesh.vtu`, cell data `cell` = the cell index `c = j·nx + i`), its
+//! boundary lines (`facets.vtu`, cell data `marker` = the facet marker 1–4), and the Rust
+//! fluid's fields on the quads (point data `u`, `p` and the time as `TimeValue`:
+//! `capsule_fluid::vtu`). Lengths in metres, z = 0; floats written in the shortest form that
+//! reads back to the same double.
 
 use super::msh::MeshError;
 use super::QuadMesh;
@@ -11,7 +14,14 @@ use std::path::Path;
 const VTK_LINE: u8 = 3;
 const VTK_QUAD: u8 = 9;
 
-/// One unstructured grid: points, cells of one VTK type, integer cell data.
+/// Values at the points: a scalar or an in-plane vector (written with z = 0) per point.
+pub enum PointArray<'a> {
+    Scalar(&'a [f64]),
+    Vector(&'a [[f64; 2]]),
+}
+
+/// One unstructured grid: points, cells of one VTK type, integer cell data, point data and
+/// the time it holds.
 pub struct VtuGrid<'a> {
     pub points: &'a [[f64; 2]],
     /// Each cell's point indices (all of the same length for the type).
@@ -19,6 +29,10 @@ pub struct VtuGrid<'a> {
     pub cell_type: u8,
     /// `(name, one value per cell)`.
     pub cell_data: Vec<(&'a str, Vec<i64>)>,
+    /// `(name, one value per point)`.
+    pub point_data: Vec<(&'a str, PointArray<'a>)>,
+    /// Written as the field data `TimeValue` (what ParaView shows as the time).
+    pub time: Option<f64>,
 }
 
 impl VtuGrid<'_> {
@@ -30,12 +44,20 @@ impl VtuGrid<'_> {
             "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n",
         );
         s.push_str("<UnstructuredGrid>\n");
+        if let Some(t) = self.time {
+            let _ = writeln!(
+                s,
+                "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" \
+                 NumberOfTuples=\"1\" format=\"ascii\">{t:e}</DataArray></FieldData>"
+            );
+        }
         let _ = writeln!(
             s,
             "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">",
             self.points.len(),
             self.cells.len()
         );
+        self.write_point_data(&mut s);
         s.push_str(
             "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
         );
@@ -77,6 +99,51 @@ impl VtuGrid<'_> {
         s
     }
 
+    fn write_point_data(&self, s: &mut String) {
+        if self.point_data.is_empty() {
+            return;
+        }
+        let first = |vector: bool| {
+            self.point_data
+                .iter()
+                .find(|(_, a)| matches!(a, PointArray::Vector(_)) == vector)
+                .map(|(n, _)| *n)
+        };
+        s.push_str("<PointData");
+        if let Some(n) = first(false) {
+            let _ = write!(s, " Scalars=\"{n}\"");
+        }
+        if let Some(n) = first(true) {
+            let _ = write!(s, " Vectors=\"{n}\"");
+        }
+        s.push_str(">\n");
+        for (name, array) in &self.point_data {
+            match array {
+                PointArray::Scalar(v) => {
+                    let _ = writeln!(
+                        s,
+                        "<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">"
+                    );
+                    for x in *v {
+                        let _ = writeln!(s, "{x:e}");
+                    }
+                }
+                PointArray::Vector(v) => {
+                    let _ = writeln!(
+                        s,
+                        "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" \
+                         format=\"ascii\">"
+                    );
+                    for [x, y] in *v {
+                        let _ = writeln!(s, "{x:e} {y:e} 0");
+                    }
+                }
+            }
+            s.push_str("</DataArray>\n");
+        }
+        s.push_str("</PointData>\n");
+    }
+
     pub fn write(&self, path: &Path) -> Result<(), MeshError> {
         std::fs::write(path, self.to_xml()).map_err(|e| MeshError::io(path, e))
     }
@@ -90,6 +157,8 @@ impl QuadMesh {
             cells: self.cells.iter().map(|c| &c[..]).collect(),
             cell_type: VTK_QUAD,
             cell_data: vec![("cell", (0..self.cells.len() as i64).collect())],
+            point_data: Vec::new(),
+            time: None,
         }
     }
 
@@ -103,6 +172,8 @@ impl QuadMesh {
                 "marker",
                 self.facets.iter().map(|(_, m)| m.tag() as i64).collect(),
             )],
+            point_data: Vec::new(),
+            time: None,
         }
     }
 
