@@ -269,6 +269,10 @@ def report(args):
     out = Path(args.results)
     records = [r for r in json.loads((out / "results.json").read_text())
                if r["class"] in ("converged", "recovered")]
+    for r in records:  # records written before the solves were kept: from the run's summary
+        summary = out / r["run"] / "summary.json"
+        if r.get("fluid_solves") is None and summary.is_file():
+            r["fluid_solves"] = json.loads(summary.read_text()).get("fluid_solves")
     by = {r["run"]: r for r in records}
     series = {name: [by[rid] for rid, _ in items if rid in by] for name, items in SERIES.items()}
     # The coupling series is a cost study (another scene at Ca_s = 0.02): its own table below.
@@ -298,8 +302,8 @@ def report(args):
     lines.append(f"dt error at dt = 1 ms (on 81×9): {dt_error:.1e}, added to the worst cases.")
     lines += ["", "| series | run | peak ΔP (Pa) | peak t (s) | error vs reference | "
               "worst case (+ reference uncertainty + dt error) | area drift final | "
-              "mean iter. | wall (s) |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "mean iter. | fluid solves | wall (s) |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in records:
         ref = ref_time if r["series"].startswith("dt") else ref_space
         q = r["peak_pressure_pa"]
@@ -316,7 +320,7 @@ def report(args):
         lines.append(f"| {r['series']} | {r['run']} | {q:.6f} | "
                      f"{r['peak_time_s']:.3f} | {r['rel_error']:.2e} | {worst} | "
                      f"{drift} | {r['mean_coupling_iterations']:.2f} | "
-                     f"{r['wall_time_s']:.1f} |")
+                     f"{r.get('fluid_solves') or '—'} | {r['wall_time_s']:.1f} |")
     lines.append("")
     # The two fluids on the same case: the FEniCSx Q2–P1disc runs against their Rust twins.
     for r in records:

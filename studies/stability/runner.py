@@ -216,6 +216,7 @@ def record(run_dir, overrides, returncode, stderr, timed_out, end_s):
         "single_phase_pressure_pa": s.get("single_phase_pressure_pa"),
         "area_drift_final": drift.get("final"), "area_drift_max_abs": drift.get("max_abs"),
         "mean_coupling_iterations": s.get("mean_coupling_iterations"),
+        "fluid_solves": s.get("fluid_solves"),
         "max_coupling_iterations": s.get("max_coupling_iterations"),
         "wall_time_s": s.get("wall_time_s"),
     }
