@@ -80,13 +80,13 @@ SERIES = {
                        dict(BASIS_DEFAULT, **{"fluid.discretisation": "q3-q2", "mesh.nx": nx,
                                       "mesh.ny": ny, "capsule.points": pts}))
                       for nx, ny, pts in MESHES[:2]],
-    "fenicsx q3-q2 ψ": [(f"fenicsx_disc=q3-q2_mesh={nx}x{ny}",
-                         {"fluid.discretisation": "q3-q2", "mesh.nx": nx, "mesh.ny": ny,
-                          "capsule.points": pts}) for nx, ny, pts in MESHES[:2]],
     "fenicsx q1-q1-gls": [(f"fenicsx_disc=q1-q1-gls_basis_mesh={nx}x{ny}",
                            dict(BASIS_DEFAULT, **{"fluid.discretisation": "q1-q1-gls", "mesh.nx": nx,
                                           "mesh.ny": ny, "capsule.points": pts}))
                           for nx, ny, pts in MESHES[:2]],
+    "fenicsx q3-q2 ψ": [(f"fenicsx_disc=q3-q2_mesh={nx}x{ny}",
+                         {"fluid.discretisation": "q3-q2", "mesh.nx": nx, "mesh.ny": ny,
+                          "capsule.points": pts}) for nx, ny, pts in MESHES[:2]],
     "fenicsx q1-q1-gls ψ": [(f"fenicsx_disc=q1-q1-gls_mesh={nx}x{ny}",
                              {"fluid.discretisation": "q1-q1-gls", "mesh.nx": nx,
                               "mesh.ny": ny, "capsule.points": pts})
