@@ -287,9 +287,14 @@ def report(args):
     for name in ("dt", "dt bdf2"):
         est = gci(series[name], key="time.dt")
         if est:
+            expected = 2.0 if name == "dt bdf2" else 1.0
+            sane = 0.5 * expected <= est[1] <= 1.5 * expected
             lines.append(f"Time: {name} series on 81×9 (dt = 2, 1, 0.5, 0.25 ms), Richardson on "
                          f"the three smallest dt: peak ΔP* = {est[0]:.6f} Pa, observed order "
-                         f"{est[1]:.2f}, GCI {est[2]:.1e}.")
+                         f"{est[1]:.2f}, GCI {est[2]:.1e}" + ("." if sane else
+                         f" — the order is not the scheme's ({expected:g}): the differences "
+                         f"are not a dt error but noise (e.g. the coupling tolerance's), and "
+                         f"the GCI means nothing."))
             if name == "dt":
                 ref_time = est[0]
     if not math.isfinite(ref_time) and dts:
@@ -335,7 +340,11 @@ def report(args):
     lines.append("")
     lines += coupling_table(series["coupling"], mesh)
     for level in (1e-2, 1e-3, 1e-4):
-        ok = [r for r in records if not r["series"].startswith("dt") and r["worst_error"] <= level]
+        # Settings of the physical model only: the area correction (and the pair mean that
+        # uses it) is in the table for comparison, not a recommendation.
+        ok = [r for r in records if not r["series"].startswith("dt")
+              and r["series"] != "pair mean" and not value(r, "capsule.area_correction")
+              and r["worst_error"] <= level]
         if math.isfinite(ref_unc) and level < ref_unc:
             lines.append(f"- {level:.0e}: not resolvable here (the reference is known to "
                          f"{ref_unc:.1e})")
