@@ -96,6 +96,50 @@ pub enum InitialFlow {
     Steady,
 }
 
+/// The membrane's tension law (`capsule.law`; docs/PHYSICS.md §3): line versions (plane
+/// strain, no stretch along the depth) of the 2-D laws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MembraneLaw {
+    /// The paper's, Eqs. 8–10: `T = E/(1−ν²)(λ − 1)`.
+    Hookean,
+    /// `T = (G_s/h)(λ − λ⁻³)`.
+    NeoHookean,
+    /// `T = (G_s/h)(1+C) λ(λ² − 1)`, `C = capsule.skalak_c`.
+    Skalak,
+}
+
+impl MembraneLaw {
+    /// The name as the case file spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MembraneLaw::Hookean => "hookean",
+            MembraneLaw::NeoHookean => "neo-hookean",
+            MembraneLaw::Skalak => "skalak",
+        }
+    }
+
+    /// The tension `T(λ)` (Pa) of the law with `G = G_s/h`, `S = E/(1−ν²)` and Skalak's `C`;
+    /// the membrane crate's `capsule_membrane::law` is the implementation, this is what
+    /// `capsule check` needs before any membrane exists.
+    pub fn tension(self, stretch: f64, g: f64, s: f64, c: f64) -> f64 {
+        match self {
+            MembraneLaw::Hookean => s * (stretch - 1.0),
+            MembraneLaw::NeoHookean => g * (stretch - stretch.powi(-3)),
+            MembraneLaw::Skalak => g * (1.0 + c) * stretch * (stretch - 1.0) * (stretch + 1.0),
+        }
+    }
+
+    /// `dT/dλ` (Pa), as [`MembraneLaw::tension`].
+    pub fn tension_slope(self, stretch: f64, g: f64, s: f64, c: f64) -> f64 {
+        match self {
+            MembraneLaw::Hookean => s,
+            MembraneLaw::NeoHookean => g * (1.0 + 3.0 * stretch.powi(-4)),
+            MembraneLaw::Skalak => g * (1.0 + c) * (3.0 * stretch * stretch - 1.0),
+        }
+    }
+}
+
 /// Strong-coupling scheme for the membrane positions inside a step (docs/PHYSICS.md §8).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -235,7 +279,8 @@ pub struct Capsule {
     pub thickness: f64,
     /// `α = a/a0 − 1`.
     pub pre_inflation: f64,
-    /// `T0 = α E/(1−ν²)` (Pa), Eq. 10. `T0·h` is the line tension (N/m).
+    /// `T0 = α E/(1−ν²)` (Pa), Eq. 10, for the Hookean law; the law's `T(1+α)` for the
+    /// others (the initial stretch is `1+α` for every law). `T0·h` is the line tension (N/m).
     pub pre_stress: f64,
     /// `K = E h/(1−ν²)` (N/m).
     pub line_stiffness: f64,
@@ -245,6 +290,12 @@ pub struct Capsule {
     pub centre_x: f64,
     /// Optional area-conserving correction of the positions after each step.
     pub area_correction: bool,
+    /// The tension law (default Hookean, the paper's).
+    pub law: MembraneLaw,
+    /// Skalak's `C` (used by `law = "skalak"` only; default 1), `> −1/2`.
+    pub skalak_c: f64,
+    /// Bending modulus `κ` (N·m), `≥ 0` (default 0: no bending energy).
+    pub bending_modulus: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -419,17 +470,57 @@ impl Case {
     /// smallest and the largest cell size of [`QuadMesh::cell_size_range`], in s:
     /// about 3–7e-4 s on the paper mesh. The strongly coupled scheme does not need it; it is
     /// the step an explicit coupling could take. `(∞, ∞)` for a single-phase case.
+    ///
+    /// `K` is the law's tangent line modulus at the initial stretch, [`Capsule::tangent_line_stiffness`]
+    /// (the Hookean `E h/(1−ν²)` for the paper's law). With a bending modulus κ the mode of
+    /// wavenumber `k = π/Δx` relaxes at the rate `(K k + κ k³)/(4μ)` and the estimate is
+    /// `dt ≲ 8μ/(K k + κ k³)` (docs/PHYSICS.md §6).
     pub fn explicit_stability_dt(&self) -> (f64, f64) {
         let Some(capsule) = &self.capsule else {
             return (f64::INFINITY, f64::INFINITY);
         };
         let (dx_min, dx_max) = self.quad_mesh().cell_size_range();
-        let scale = 8.0 / std::f64::consts::PI * self.fluid.viscosity / capsule.line_stiffness;
-        (scale * dx_min, scale * dx_max)
+        let mu = self.fluid.viscosity;
+        let k_line = capsule.tangent_line_stiffness();
+        if capsule.bending_modulus == 0.0 {
+            let scale = 8.0 / std::f64::consts::PI * mu / k_line;
+            return (scale * dx_min, scale * dx_max);
+        }
+        let dt = |dx: f64| {
+            let k = std::f64::consts::PI / dx;
+            8.0 * mu / (k_line * k + capsule.bending_modulus * k * k * k)
+        };
+        (dt(dx_min), dt(dx_max))
     }
 }
 
 impl Capsule {
+    /// The law's tangent line modulus at the initial stretch, `h·dT/dλ(1+α)` (N/m): the
+    /// Hookean `K = E h/(1−ν²)` for `law = "hookean"`, `G_s(1 + 3(1+α)⁻⁴)` for neo-Hooke,
+    /// `G_s(1+C)(3(1+α)² − 1)` for Skalak.
+    pub fn tangent_line_stiffness(&self) -> f64 {
+        match self.law {
+            MembraneLaw::Hookean => self.line_stiffness,
+            law => {
+                let s = self.youngs_modulus / (1.0 - self.poisson_ratio * self.poisson_ratio);
+                let g = self.shear_modulus / self.thickness;
+                law.tension_slope(1.0 + self.pre_inflation, g, s, self.skalak_c) * self.thickness
+            }
+        }
+    }
+
+    /// The law's small-strain line modulus `h·dT/dλ(1)` (N/m): `K` for Hooke, `4G_s` for
+    /// neo-Hooke, `2G_s(1+C)` for Skalak (docs/PHYSICS.md §3).
+    pub fn small_strain_line_stiffness(&self) -> f64 {
+        match self.law {
+            MembraneLaw::Hookean => self.line_stiffness,
+            law => {
+                let g = self.shear_modulus / self.thickness;
+                law.tension_slope(1.0, g, 0.0, self.skalak_c) * self.thickness
+            }
+        }
+    }
+
     /// Pre-stress line tension `T0·h` (N/m).
     pub fn pre_tension(&self) -> f64 {
         self.pre_stress * self.thickness

@@ -182,6 +182,9 @@ pub fn seed_case(
             points,
             centre_x: 0.75e-3,
             area_correction: false,
+            law: capsule_case::case::MembraneLaw::Hookean,
+            skalak_c: 1.0,
+            bending_modulus: 0.0,
         }),
         time: Time {
             dt,

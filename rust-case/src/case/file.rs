@@ -8,8 +8,8 @@
 //! every key, its unit and its default is `docs/CASE_FORMAT.md`.
 
 use crate::case::{
-    CouplingScheme, Discretisation, Inertia, InitialFlow, Predictor, Sampling, Spreading,
-    TimeScheme, ViscousForm,
+    CouplingScheme, Discretisation, Inertia, InitialFlow, MembraneLaw, Predictor, Sampling,
+    Spreading, TimeScheme, ViscousForm,
 };
 use serde::Deserialize;
 use std::path::PathBuf;
@@ -94,6 +94,10 @@ pub struct CapsuleFile {
     /// m.
     pub centre_x: Option<f64>,
     pub area_correction: Option<bool>,
+    pub law: Option<MembraneLaw>,
+    pub skalak_c: Option<f64>,
+    /// N·m.
+    pub bending_modulus: Option<f64>,
 }
 
 /// `[time]`.

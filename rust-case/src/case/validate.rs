@@ -8,7 +8,7 @@ use super::error::{CaseError, CaseErrorKind};
 use super::file::{CapsuleFile, CaseFile, CouplingFile, FlowFile, FluidFile, OutputFile};
 use super::{
     Capsule, Case, Coupling, CouplingScheme, Discretisation, Flow, Fluid, Inertia, InitialFlow,
-    MeshSpec, Output, Predictor, Sampling, Spreading, Time, TimeScheme, ViscousForm,
+    MembraneLaw, MeshSpec, Output, Predictor, Sampling, Spreading, Time, TimeScheme, ViscousForm,
 };
 use crate::channel::Channel;
 use std::path::{Path, PathBuf};
@@ -328,7 +328,27 @@ fn capsule(
         ));
     }
 
+    let skalak_c = f.skalak_c.unwrap_or(1.0);
+    if !(skalak_c.is_finite() && skalak_c > -0.5) {
+        return Err(c.invalid(
+            "capsule.skalak_c",
+            show(skalak_c),
+            "Skalak's constant C > −1/2 (the area-dilation modulus G_s(1+2C) must be positive)",
+        ));
+    }
+    let bending_modulus = c.non_negative(
+        "capsule.bending_modulus",
+        f.bending_modulus.unwrap_or(0.0),
+        "a bending modulus κ in N·m",
+    )?;
+
     let stiffness = youngs_modulus / (1.0 - nu * nu);
+    let law = f.law.unwrap_or(MembraneLaw::Hookean);
+    // The paper's pre-stress is geometric (initial stretch 1+α) for every law: T0 = T(1+α).
+    let pre_stress = match law {
+        MembraneLaw::Hookean => alpha * stiffness,
+        law => law.tension(1.0 + alpha, shear_modulus / h, stiffness, skalak_c),
+    };
     Ok(Capsule {
         radius_ratio,
         radius,
@@ -339,11 +359,14 @@ fn capsule(
         poisson_ratio: nu,
         thickness: h,
         pre_inflation: alpha,
-        pre_stress: alpha * stiffness,
+        pre_stress,
         line_stiffness: stiffness * h,
         points,
         centre_x,
         area_correction: f.area_correction.unwrap_or(false),
+        law,
+        skalak_c,
+        bending_modulus,
     })
 }
 

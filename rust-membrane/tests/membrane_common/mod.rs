@@ -34,6 +34,9 @@ pub fn paper_capsule() -> Capsule {
         points: 238,
         centre_x: 0.75e-3,
         area_correction: false,
+        law: capsule_case::case::MembraneLaw::Hookean,
+        skalak_c: 1.0,
+        bending_modulus: 0.0,
     }
 }
 
