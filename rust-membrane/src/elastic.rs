@@ -1,14 +1,16 @@
-//! The one kernel of the Hookean segments (Eqs. 8–10, 18), shared by the half membrane (an
+//! The one kernel of the elastic segments (Eqs. 8–10, 18), shared by the half membrane (an
 //! open polyline) and the full ring (a closed loop), so that the two can be compared.
 //!
 //! Segment `j` joins node `j` to node `j+1` (to node 0 for the last segment of a closed
-//! loop). Its tension is `T_j = E/(1−ν²)(ℓ_j/ℓ0_j − 1)` and it pulls its two end nodes
+//! loop). Its tension is the law's `T_j = T(λ_j)` of its stretch `λ_j = ℓ_j/ℓ0_j`
+//! (`crate::law`; Hooke: `E/(1−ν²)(λ_j − 1)`) and it pulls its two end nodes
 //! towards each other with the line force `h T_j t_j`: node `j` gets `+h T_j t_j`, node `j+1`
 //! gets `−h T_j t_j`. Summed per node this is `F_k = h (T_k t_k − T_{k−1} t_{k−1})`, which is
-//! `−∂W/∂X_k` of `W = Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`. Because every segment adds
-//! an equal and opposite pair along its own direction, the forces of a closed loop have zero
-//! sum and zero torque to rounding.
+//! `−∂W/∂X_k` of `W = Σ_j h ℓ0_j W(λ_j)` (Hooke: `W(λ) = ½ E/(1−ν²)(λ − 1)²`). Because every
+//! segment adds an equal and opposite pair along its own direction, the forces of a closed
+//! loop have zero sum and zero torque to rounding.
 
+use super::law::TensionLaw;
 use super::MembraneParams;
 use nalgebra::{DMatrix, Matrix2, Vector2};
 
@@ -42,18 +44,18 @@ pub(crate) fn lengths(x: &[Vector2<f64>], topology: Topology) -> Vec<f64> {
         .collect()
 }
 
-/// Segment tensions `T_j = E/(1−ν²)(ℓ_j/ℓ0_j − 1)` (Pa).
+/// Segment tensions `T_j = T(ℓ_j/ℓ0_j)` of the law (Pa).
 pub(crate) fn tensions(
     x: &[Vector2<f64>],
     rest_lengths: &[f64],
-    stiffness: f64,
+    params: &MembraneParams,
     topology: Topology,
 ) -> Vec<f64> {
     debug_assert_eq!(rest_lengths.len(), topology.segments(x.len()));
     rest_lengths
         .iter()
         .enumerate()
-        .map(|(j, &l0)| stiffness * (chord(x, j).norm() / l0 - 1.0))
+        .map(|(j, &l0)| params.law.tension(chord(x, j).norm() / l0))
         .collect()
 }
 
@@ -71,7 +73,7 @@ pub(crate) fn forces(
     for (j, &l0) in rest_lengths.iter().enumerate() {
         let d = chord(x, j);
         let l = d.norm();
-        let tension = params.stiffness * (l / l0 - 1.0);
+        let tension = params.law.tension(l / l0);
         // h T_j t_j, with t_j = d / ℓ_j.
         let pull = d * (params.thickness * tension / l);
         f[j] += pull;
@@ -80,7 +82,7 @@ pub(crate) fn forces(
     f
 }
 
-/// Elastic energy `W = Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²` (J/m).
+/// Elastic energy `W = Σ_j h ℓ0_j W(ℓ_j/ℓ0_j)` (J/m); Hooke: `Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`.
 pub(crate) fn energy(
     x: &[Vector2<f64>],
     rest_lengths: &[f64],
@@ -88,21 +90,17 @@ pub(crate) fn energy(
     topology: Topology,
 ) -> f64 {
     debug_assert_eq!(rest_lengths.len(), topology.segments(x.len()));
-    let k = params.line_stiffness();
     rest_lengths
         .iter()
         .enumerate()
-        .map(|(j, &l0)| {
-            let strain = chord(x, j).norm() / l0 - 1.0;
-            0.5 * k * l0 * strain * strain
-        })
+        .map(|(j, &l0)| params.thickness * l0 * params.law.energy_density(chord(x, j).norm() / l0))
         .sum()
 }
 
 /// Jacobian `∂F/∂X` of [`forces`] (no end-node treatment), `2N × 2N`, row/column `2k + c`
 /// for component `c` of node `k`. Segment `j`'s pull `p = h T(ℓ) d/ℓ` (`d = X_{j+1} − X_j`)
-/// has `∂p/∂d = h [E/(1−ν²)/ℓ0 · t tᵀ + (T/ℓ)(I − t tᵀ)]`: the axial stiffness along the
-/// segment and the geometric (tension) stiffness across it.
+/// has `∂p/∂d = h [T′(λ)/ℓ0 · t tᵀ + (T/ℓ)(I − t tᵀ)]` (Hooke: `T′ = E/(1−ν²)`): the axial
+/// stiffness along the segment and the geometric (tension) stiffness across it.
 pub(crate) fn force_jacobian(
     x: &[Vector2<f64>],
     rest_lengths: &[f64],
@@ -116,9 +114,9 @@ pub(crate) fn force_jacobian(
         let d = chord(x, j);
         let l = d.norm();
         let t = d / l;
-        let tension = params.stiffness * (l / l0 - 1.0);
+        let tension = params.law.tension(l / l0);
         let ttt = t * t.transpose();
-        let k: Matrix2<f64> = (ttt * (params.stiffness / l0)
+        let k: Matrix2<f64> = (ttt * (params.law.tension_slope(l / l0) / l0)
             + (Matrix2::identity() - ttt) * (tension / l))
             * params.thickness;
         let (a, b) = (j, (j + 1) % n);

@@ -62,6 +62,14 @@ pub fn max_tension(m: &Membrane, x: &[Vector2<f64>]) -> f64 {
     m.tensions(x).into_iter().fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// Largest absolute discrete curvature `max_i |c_i|` of the half membrane
+/// ([`Membrane::curvatures`]), 1/m.
+pub fn max_curvature(x: &[Vector2<f64>]) -> f64 {
+    super::bending::curvatures(x, false)
+        .into_iter()
+        .fold(0.0, |m, c| m.max(c.abs()))
+}
+
 /// Unit outward normals at the nodes of the half membrane: at an interior node, the normal of
 /// the chord `X_{j+1} − X_{j−1}` rotated clockwise, `(t_y, −t_x)/|t|`; at an end node, the
 /// same with its mirror neighbour, which is `(±1, 0)`: along the axis, so the end nodes stay

@@ -61,14 +61,17 @@
 //! Euler, the BDF2 combination of `Xⁿ` and `Xⁿ⁻¹` otherwise: the coupling driver, crate
 //! `capsule-coupling`, chooses); the end nodes are put back on `y = 0` (Eq. 15 / symmetry).
 
+mod bending;
 mod elastic;
 mod geometry;
+pub mod law;
 mod ring;
 
 pub use geometry::{
-    centroid, correct_area, enclosed_area, front_x, max_tension, perimeter, rear_x,
+    centroid, correct_area, enclosed_area, front_x, max_curvature, max_tension, perimeter, rear_x,
     try_correct_area,
 };
+pub use law::{Hookean, Law, NeoHookean, Skalak, TensionLaw};
 pub use ring::FullRing;
 
 use elastic::Topology;
@@ -94,31 +97,78 @@ pub enum MembraneError {
     AreaCorrection { target: f64, reason: String },
 }
 
-/// Material constants of the Hookean membrane.
+/// Material constants of the membrane: its tension law ([`Law`], Hookean by default) and its
+/// bending modulus.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MembraneParams {
-    /// `E/(1−ν²)`, Pa.
+    /// `E/(1−ν²)`, Pa: the Hookean modulus of the case (and of [`Law::Hookean`]); the forces
+    /// use [`MembraneParams::law`].
     pub stiffness: f64,
     /// `h`, m.
     pub thickness: f64,
+    /// The tension law `T(λ)`.
+    pub law: Law,
+    /// Bending modulus `κ`, N·m (0: no bending energy).
+    pub bending_modulus: f64,
 }
 
 impl MembraneParams {
-    /// Checked constructor: both constants finite and positive.
+    /// Checked constructor: both constants finite and positive; the Hookean law of modulus
+    /// `stiffness`, no bending.
     pub fn new(stiffness: f64, thickness: f64) -> Result<Self, MembraneError> {
         positive("stiffness", stiffness)?;
         positive("thickness", thickness)?;
         Ok(Self {
             stiffness,
             thickness,
+            law: Law::Hookean(Hookean { modulus: stiffness }),
+            bending_modulus: 0.0,
         })
     }
 
-    /// From a validated capsule: `E/(1−ν²)` and `h`.
+    /// The same constants with another tension law (its parameters checked: positive
+    /// moduli, Skalak's `C > −1/2`).
+    pub fn with_law(self, law: Law) -> Result<Self, MembraneError> {
+        match law {
+            Law::Hookean(l) => positive("Hookean modulus", l.modulus)?,
+            Law::NeoHookean(l) => positive("neo-Hookean shear modulus", l.shear_modulus)?,
+            Law::Skalak(l) => {
+                positive("Skalak shear modulus", l.shear_modulus)?;
+                if !(l.c > -0.5 && l.c.is_finite()) {
+                    return Err(MembraneError::InvalidParameter {
+                        name: "Skalak C",
+                        value: l.c,
+                        expected: "C > −1/2 (a positive area-dilation modulus G_s(1+2C))",
+                    });
+                }
+            }
+        }
+        Ok(Self { law, ..self })
+    }
+
+    /// The same constants with bending modulus `κ ≥ 0` (N·m).
+    pub fn with_bending(self, bending_modulus: f64) -> Result<Self, MembraneError> {
+        if !(bending_modulus >= 0.0 && bending_modulus.is_finite()) {
+            return Err(MembraneError::InvalidParameter {
+                name: "bending modulus",
+                value: bending_modulus,
+                expected: "κ ≥ 0",
+            });
+        }
+        Ok(Self {
+            bending_modulus,
+            ..self
+        })
+    }
+
+    /// From a validated capsule: `E/(1−ν²)`, `h`, `capsule.law` (with `G_s/h` and
+    /// `capsule.skalak_c`) and `capsule.bending_modulus`.
     pub fn from_capsule(c: &capsule_case::case::Capsule) -> Self {
         Self {
             stiffness: c.youngs_modulus / (1.0 - c.poisson_ratio * c.poisson_ratio),
             thickness: c.thickness,
+            law: Law::from_capsule(c),
+            bending_modulus: c.bending_modulus,
         }
     }
 
@@ -127,9 +177,16 @@ impl MembraneParams {
         self.stiffness * self.thickness
     }
 
-    /// Pre-stress `T0 = α E/(1−ν²)` (Eq. 10), Pa.
+    /// Pre-stress `T0 = α E/(1−ν²)` (Eq. 10), Pa: the Hookean one, whatever the law (the
+    /// law's is [`MembraneParams::law_pre_stress`]).
     pub fn pre_stress(&self, pre_inflation: f64) -> f64 {
         pre_inflation * self.stiffness
+    }
+
+    /// The law's pre-stress `T0 = T(1+α)`, Pa (the initial stretch of every law is `1+α`;
+    /// [`law`] module doc).
+    pub fn law_pre_stress(&self, pre_inflation: f64) -> f64 {
+        self.law.tension(1.0 + pre_inflation)
     }
 }
 
@@ -157,7 +214,9 @@ impl Membrane {
         for &l0 in &rest_lengths {
             positive("rest length", l0)?;
         }
-        let params = MembraneParams::new(params.stiffness, params.thickness)?;
+        let params = MembraneParams::new(params.stiffness, params.thickness)?
+            .with_law(params.law)?
+            .with_bending(params.bending_modulus)?;
         Ok(Self {
             rest_lengths,
             params,
@@ -253,11 +312,19 @@ impl Membrane {
         elastic::lengths(x, Topology::Open)
     }
 
-    /// Segment tension `T_j = E/(1−ν²)(ℓ_j/ℓ0_j − 1)` (Eqs. 8–9, equal to Eq. 9's form with
-    /// `T0` of Eq. 10), Pa.
+    /// Segment tension `T_j = T(ℓ_j/ℓ0_j)` of the law; Hooke: `E/(1−ν²)(ℓ_j/ℓ0_j − 1)`
+    /// (Eqs. 8–9, equal to Eq. 9's form with `T0` of Eq. 10), Pa.
     pub fn tensions(&self, x: &[Vector2<f64>]) -> Vec<f64> {
         self.check(x);
-        elastic::tensions(x, &self.rest_lengths, self.params.stiffness, Topology::Open)
+        elastic::tensions(x, &self.rest_lengths, &self.params, Topology::Open)
+    }
+
+    /// Discrete curvature at each node `c_i = 2θ_i/(ℓ_{i−1} + ℓ_i)` (turning angle over the
+    /// dual length; at an end node with its mirror neighbour), 1/m; positive where the
+    /// membrane turns counter-clockwise (convex).
+    pub fn curvatures(&self, x: &[Vector2<f64>]) -> Vec<f64> {
+        self.check(x);
+        bending::curvatures(x, false)
     }
 
     /// Tension at each node (for output): the mean of its two segments' tensions, the one
@@ -277,10 +344,17 @@ impl Membrane {
     /// Point forces on the fluid of the half membrane, Eq. 18 as docs/PHYSICS.md §3 reduces it, N/m:
     /// `F_j = h (T_j t_j − T_{j−1} t_{j−1})` inside; the end nodes on the symmetry plane carry
     /// only the x-component of half the full-ring force (Eq. 15), i.e. `(h T_0 t_{0,x}, 0)` and
-    /// `(−h T_{N−2} t_{N−2,x}, 0)`. See the module doc for the derivation.
+    /// `(−h T_{N−2} t_{N−2,x}, 0)`. See the module doc for the derivation. With a bending
+    /// modulus, plus the bending forces `−∇E_b` (module doc, "Bending").
     pub fn nodal_forces(&self, x: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
         self.check(x);
         let mut f = elastic::forces(x, &self.rest_lengths, &self.params, Topology::Open);
+        if self.params.bending_modulus != 0.0 {
+            let fb = bending::forces(x, self.params.bending_modulus, false);
+            for (f, fb) in f.iter_mut().zip(fb) {
+                *f += fb;
+            }
+        }
         let last = f.len() - 1;
         f[0].y = 0.0;
         f[last].y = 0.0;
@@ -294,6 +368,9 @@ impl Membrane {
     pub fn force_jacobian(&self, x: &[Vector2<f64>]) -> DMatrix<f64> {
         self.check(x);
         let mut jac = elastic::force_jacobian(x, &self.rest_lengths, &self.params, Topology::Open);
+        if self.params.bending_modulus != 0.0 {
+            jac += bending::force_jacobian(x, self.params.bending_modulus, false);
+        }
         for constrained in [1, 2 * self.points() - 1] {
             jac.row_mut(constrained).fill(0.0);
             jac.column_mut(constrained).fill(0.0);
@@ -301,11 +378,24 @@ impl Membrane {
         jac
     }
 
-    /// Discrete elastic energy of the half membrane
-    /// `W = Σ_j ½ (E/(1−ν²)) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`, J/m (half the full capsule's).
+    /// Discrete elastic (tension) energy of the half membrane `W = Σ_j h ℓ0_j W(ℓ_j/ℓ0_j)`;
+    /// Hooke: `Σ_j ½ (E/(1−ν²)) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`, J/m (half the full capsule's). The
+    /// bending energy is apart ([`Membrane::bending_energy`]).
     pub fn elastic_energy(&self, x: &[Vector2<f64>]) -> f64 {
         self.check(x);
         elastic::energy(x, &self.rest_lengths, &self.params, Topology::Open)
+    }
+
+    /// Discrete bending energy of the half membrane, half that of the mirrored ring:
+    /// `κ Σ_i w_i θ_i²/(ℓ_{i−1} + ℓ_i)` with `w = ½` at the end nodes, J/m.
+    pub fn bending_energy(&self, x: &[Vector2<f64>]) -> f64 {
+        self.check(x);
+        bending::energy(x, self.params.bending_modulus, false)
+    }
+
+    /// The energy whose minus gradient [`Membrane::nodal_forces`] is: elastic + bending, J/m.
+    pub fn energy(&self, x: &[Vector2<f64>]) -> f64 {
+        self.elastic_energy(x) + self.bending_energy(x)
     }
 
     /// Advection, Eq. 11, explicit Euler: `X^n + dt·U`, end nodes kept on `y = 0`.

@@ -1,9 +1,11 @@
-//! The full closed ring: the whole capsule, both halves, with the same Hookean segments as the
-//! half membrane (one kernel, `membrane::elastic`, on a closed loop). The simulation never
+//! The full closed ring: the whole capsule, both halves, with the same elastic segments and
+//! bending energy as the half membrane (one kernel each, `membrane::elastic` and
+//! `membrane::bending`, on a closed loop). The simulation never
 //! uses it; it is the reference the half-domain treatment of the symmetry plane (Eq. 15) is
 //! checked against, and the natural object for the invariance tests (zero net force and
 //! torque, translation and rotation).
 
+use super::bending;
 use super::elastic::{self, Topology};
 use super::{positive, Membrane, MembraneError, MembraneParams};
 use nalgebra::{DMatrix, Vector2};
@@ -31,7 +33,9 @@ impl FullRing {
         for &l0 in &rest_lengths {
             positive("rest length", l0)?;
         }
-        let params = MembraneParams::new(params.stiffness, params.thickness)?;
+        let params = MembraneParams::new(params.stiffness, params.thickness)?
+            .with_law(params.law)?
+            .with_bending(params.bending_modulus)?;
         Ok(Self {
             rest_lengths,
             params,
@@ -102,33 +106,59 @@ impl FullRing {
         self.rest_lengths.len()
     }
 
-    /// Segment tensions `T_j = E/(1−ν²)(ℓ_j/ℓ0_j − 1)`, Pa.
+    /// Segment tensions `T_j = T(ℓ_j/ℓ0_j)` of the law (Hooke: `E/(1−ν²)(ℓ_j/ℓ0_j − 1)`), Pa.
     pub fn tensions(&self, x: &[Vector2<f64>]) -> Vec<f64> {
         self.check(x);
-        elastic::tensions(
-            x,
-            &self.rest_lengths,
-            self.params.stiffness,
-            Topology::Closed,
-        )
+        elastic::tensions(x, &self.rest_lengths, &self.params, Topology::Closed)
     }
 
-    /// Point forces on the fluid `F_k = h (T_k t_k − T_{k−1} t_{k−1})` at every node, N/m.
+    /// Curvature `c_i = 2θ_i/(ℓ_{i−1} + ℓ_i)` at every node, 1/m.
+    pub fn curvatures(&self, x: &[Vector2<f64>]) -> Vec<f64> {
+        self.check(x);
+        bending::curvatures(x, true)
+    }
+
+    /// Point forces on the fluid `F_k = h (T_k t_k − T_{k−1} t_{k−1})` at every node, plus
+    /// the bending forces with a bending modulus, N/m.
     pub fn nodal_forces(&self, x: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
         self.check(x);
-        elastic::forces(x, &self.rest_lengths, &self.params, Topology::Closed)
+        let mut f = elastic::forces(x, &self.rest_lengths, &self.params, Topology::Closed);
+        if self.params.bending_modulus != 0.0 {
+            let fb = bending::forces(x, self.params.bending_modulus, true);
+            for (f, fb) in f.iter_mut().zip(fb) {
+                *f += fb;
+            }
+        }
+        f
     }
 
     /// Jacobian `∂F/∂X` of [`FullRing::nodal_forces`], `2N × 2N` (row/column `2k + c`), N/m² (force per depth per displacement).
     pub fn force_jacobian(&self, x: &[Vector2<f64>]) -> DMatrix<f64> {
         self.check(x);
-        elastic::force_jacobian(x, &self.rest_lengths, &self.params, Topology::Closed)
+        let mut jac =
+            elastic::force_jacobian(x, &self.rest_lengths, &self.params, Topology::Closed);
+        if self.params.bending_modulus != 0.0 {
+            jac += bending::force_jacobian(x, self.params.bending_modulus, true);
+        }
+        jac
     }
 
-    /// `W = Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²` over the whole ring, J/m.
+    /// `W = Σ_j h ℓ0_j W(ℓ_j/ℓ0_j)` over the whole ring (Hooke:
+    /// `Σ_j ½ E/(1−ν²) h ℓ0_j (ℓ_j/ℓ0_j − 1)²`), J/m.
     pub fn elastic_energy(&self, x: &[Vector2<f64>]) -> f64 {
         self.check(x);
         elastic::energy(x, &self.rest_lengths, &self.params, Topology::Closed)
+    }
+
+    /// `E_b = κ Σ_i θ_i²/(ℓ_{i−1} + ℓ_i)` over the whole ring, J/m.
+    pub fn bending_energy(&self, x: &[Vector2<f64>]) -> f64 {
+        self.check(x);
+        bending::energy(x, self.params.bending_modulus, true)
+    }
+
+    /// Elastic + bending energy, J/m (minus the potential of [`FullRing::nodal_forces`]).
+    pub fn energy(&self, x: &[Vector2<f64>]) -> f64 {
+        self.elastic_energy(x) + self.bending_energy(x)
     }
 
     fn check(&self, x: &[Vector2<f64>]) {
