@@ -24,7 +24,7 @@ from typing import Optional
 
 #: The schema version of the resolved case JSON this module reads (Rust:
 #: ``capsule_case::case::resolved::SCHEMA_VERSION``).
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 class CaseError(ValueError):
@@ -98,6 +98,11 @@ class Capsule:
     points: int
     centre_x: float
     area_correction: bool
+    #: The membrane's tension law (``hookean``, ``neo-hookean``, ``skalak``), Skalak's ``C``
+    #: and the bending modulus (N·m): the membrane's (Rust's) business, carried for the record.
+    law: str
+    skalak_c: float
+    bending_modulus: float
 
 
 @dataclass(frozen=True)
@@ -133,6 +138,8 @@ class Output:
 
 @dataclass(frozen=True)
 class CapsuleDerived:
+    small_strain_line_stiffness_n_per_m: float
+    tangent_line_stiffness_n_per_m: float
     pre_tension_n_per_m: float
     laplace_pressure_pa: float
     membrane_time_s: float

@@ -59,9 +59,10 @@ def test_the_inertia_is_taken_not_recomputed(tmp_path, capsule_bin):
 
 def test_another_schema_version_is_refused(tmp_path, capsule_bin):
     data = _json(tmp_path, capsule_bin, merged())
-    for version in (0, 2, "1", None):
+    current = records.SCHEMA_VERSION
+    for version in (0, current - 1, current + 1, str(current), None):
         data["schema_version"] = version
-        with pytest.raises(CaseError, match=r"`schema_version` = .*schema version 1"):
+        with pytest.raises(CaseError, match=rf"`schema_version` = .*schema version {current}"):
             from_json(json.dumps(data), "here")
     del data["schema_version"]
     with pytest.raises(CaseError, match="schema_version"):

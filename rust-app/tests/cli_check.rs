@@ -112,6 +112,12 @@ fn check_every_shipped_case() {
         "cases/paper/single_phase.toml",
         "cases/ci/fig3_coarse.toml",
         "cases/ci/single_phase_coarse.toml",
+        "cases/ci/law_neo_hookean.toml",
+        "cases/ci/law_skalak.toml",
+        "cases/ci/bending.toml",
+        "cases/scenes/law_neo_hookean.toml",
+        "cases/scenes/law_skalak.toml",
+        "cases/scenes/bending.toml",
     ] {
         let o = capsule(&["check", case]);
         assert_eq!(o.status.code(), Some(0), "{case}: {}", stderr(&o));
@@ -203,5 +209,86 @@ fn usage_errors_exit_2_and_help_exits_0() {
     assert_eq!(o.status.code(), Some(0));
     for cmd in ["check", "mesh", "run"] {
         assert!(stdout(&o).contains(cmd), "{}", stdout(&o));
+    }
+}
+
+#[test]
+fn check_prints_the_membrane_law_and_the_bending_modulus() {
+    let o = capsule(&["check", "cases/scenes/law_skalak.toml"]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    for expected in [
+        "law = skalak",
+        "C = 1 ",
+        "K_0 = 6.667e-5 N/m",
+        "(1.002 K)",
+        "K_t = 8.767e-5 N/m",
+        "T0 = 0.7700 Pa",
+        "pre-stress T(1+α) of the law",
+        "κ = 0 ",
+        "(8/π)μΔx/K_t",
+    ] {
+        assert!(out.contains(expected), "`{expected}` not in:\n{out}");
+    }
+    let o = capsule(&["check", "cases/scenes/bending.toml", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("valid JSON");
+    assert_eq!(j["schema_version"], 2);
+    assert_eq!(j["capsule"]["law"], "hookean");
+    assert_eq!(j["capsule"]["bending_modulus"], 1e-13);
+    let d = &j["derived"]["capsule"];
+    assert_eq!(
+        d["tangent_line_stiffness_n_per_m"],
+        j["capsule"]["line_stiffness"]
+    );
+    // bending shortens the explicit estimate: 8μ/(K k + κ k³) < (8/π)μΔx/K
+    let lo = d["explicit_stability_dt_s"][0].as_f64().unwrap();
+    let dx = j["derived"]["cell_size_m"][0].as_f64().unwrap();
+    let k_line = j["capsule"]["line_stiffness"].as_f64().unwrap();
+    let k = std::f64::consts::PI / dx;
+    let expected = 8.0 * 1e-3 / (k_line * k + 1e-13 * k * k * k);
+    assert!(
+        (lo - expected).abs() <= 1e-12 * expected,
+        "{lo} vs {expected}"
+    );
+    let out = stdout(&capsule(&["check", "cases/scenes/bending.toml"]));
+    assert!(
+        out.contains("κ = 1.000e-13 N·m") && out.contains("κ/(G_s a²) = 0.0489"),
+        "{out}"
+    );
+    assert!(out.contains("8μ/(K_t k + κk³)"), "{out}");
+}
+
+#[test]
+fn bad_membrane_law_keys_exit_2_naming_key_value_and_expectation() {
+    let base = std::fs::read_to_string(repo("cases/ci/fig3_coarse.toml")).unwrap();
+    for (name, line, key, value, expected) in [
+        (
+            "bad_law.toml",
+            "law = \"mooney\"",
+            "capsule.law",
+            "mooney",
+            "neo-hookean",
+        ),
+        (
+            "bad_bending.toml",
+            "bending_modulus = -1e-13",
+            "capsule.bending_modulus",
+            "-1e-13",
+            "≥ 0",
+        ),
+        (
+            "bad_skalak.toml",
+            "skalak_c = -0.7",
+            "capsule.skalak_c",
+            "-0.7",
+            "C > −1/2",
+        ),
+    ] {
+        let text = base.replace("points = 80", &format!("{line}\npoints = 80"));
+        let path = temp_case(name, &text);
+        let o = capsule(&["check", path.to_str().unwrap()]);
+        assert_rejected(&o, name, key, value);
+        assert!(stderr(&o).contains(expected), "{}", stderr(&o));
     }
 }

@@ -7,7 +7,7 @@
 //! FEniCSx fluid is configured with, and what the launcher reads `output.dir` from.
 
 use capsule_case::case::resolved::Resolved;
-use capsule_case::case::{approx, show, significant, Case, CouplingScheme, Inertia};
+use capsule_case::case::{approx, show, significant, Case, CouplingScheme, Inertia, MembraneLaw};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -215,11 +215,57 @@ impl AsTable for Resolved<'_> {
                 "line stiffness Eh/(1−ν²)",
                 format!("{} N/m", show(c.line_stiffness)),
             );
+            let hookean = c.law == MembraneLaw::Hookean;
+            t.text(
+                "law",
+                c.law.name(),
+                match c.law {
+                    MembraneLaw::Hookean => "T = E/(1−ν²)(λ−1), Eqs. 8–10 (docs/PHYSICS.md §3)",
+                    MembraneLaw::NeoHookean => {
+                        "T = (G_s/h)(λ − λ⁻³), line neo-Hooke (docs/PHYSICS.md §3)"
+                    }
+                    MembraneLaw::Skalak => {
+                        "T = (G_s/h)(1+C)λ(λ²−1), line Skalak (docs/PHYSICS.md §3)"
+                    }
+                },
+            );
+            if c.law == MembraneLaw::Skalak {
+                t.row(
+                    "C",
+                    approx(c.skalak_c),
+                    "",
+                    "Skalak's constant (area-dilation modulus G_s(1+2C))",
+                    show(c.skalak_c),
+                );
+            }
+            if !hookean {
+                t.row(
+                    "K_0",
+                    significant(cd.small_strain_line_stiffness_n_per_m, 4),
+                    "N/m",
+                    &format!(
+                        "the law's small-strain line modulus ({} K)",
+                        significant(cd.small_strain_line_stiffness_n_per_m / c.line_stiffness, 4)
+                    ),
+                    format!("{} N/m", show(cd.small_strain_line_stiffness_n_per_m)),
+                );
+                t.row(
+                    "K_t",
+                    significant(cd.tangent_line_stiffness_n_per_m, 4),
+                    "N/m",
+                    "the law's tangent line modulus h·dT/dλ at λ = 1+α",
+                    format!("{} N/m", show(cd.tangent_line_stiffness_n_per_m)),
+                );
+            }
             t.row(
                 "T0",
                 significant(c.pre_stress, 4),
                 "Pa",
-                "pre-stress αE/(1−ν²) (Eq. 10)",
+                if hookean {
+                    "pre-stress αE/(1−ν²) (Eq. 10)"
+                } else {
+                    "pre-stress T(1+α) of the law"
+                },
                 format!("{} Pa", show(c.pre_stress)),
             );
             t.row(
@@ -266,6 +312,23 @@ impl AsTable for Resolved<'_> {
                     show(cd.wall_clearance_m)
                 ),
             );
+            if c.bending_modulus > 0.0 {
+                t.row(
+                    "κ",
+                    significant(c.bending_modulus, 4),
+                    "N·m",
+                    &format!(
+                        "bending modulus; κ/(G_s a²) = {}",
+                        significant(
+                            c.bending_modulus / (c.shear_modulus * c.radius * c.radius),
+                            3
+                        )
+                    ),
+                    format!("{} N·m", show(c.bending_modulus)),
+                );
+            } else {
+                t.text("κ", "0", "no bending energy");
+            }
             t.text(
                 "area correction",
                 if c.area_correction { "on" } else { "off" },
@@ -313,7 +376,12 @@ impl AsTable for Resolved<'_> {
                 format!("{} … {}", significant(lo, 3), significant(hi, 3)),
                 "s",
                 &format!(
-                    "explicit estimate (8/π)μΔx/K; dt is {} it",
+                    "explicit estimate {}; dt is {} it",
+                    match case.capsule.as_ref() {
+                        Some(c) if c.bending_modulus > 0.0 => "8μ/(K_t k + κk³), k = π/Δx",
+                        Some(c) if c.law != MembraneLaw::Hookean => "(8/π)μΔx/K_t",
+                        _ => "(8/π)μΔx/K",
+                    },
                     cd.dt_against_explicit_estimate
                 ),
                 format!("{} … {} s", show(lo), show(hi)),

@@ -16,7 +16,7 @@ use serde::Serialize;
 /// The version of the JSON layout of [`Resolved`]: bumped whenever a key is added, removed,
 /// renamed, re-typed or changes its unit or meaning (docs/CASE_FORMAT.md "The resolved
 /// case as JSON").
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// What `capsule check --json` prints.
 #[derive(Debug, Serialize)]
@@ -54,6 +54,12 @@ pub struct Derived {
 /// Derived parameters of the capsule (SI units).
 #[derive(Debug, Serialize)]
 pub struct CapsuleDerived {
+    /// The law's line modulus at small strain, `h·dT/dλ(1)` (N/m): `K` for Hooke, `4G_s` for
+    /// neo-Hooke, `2G_s(1+C)` for Skalak.
+    pub small_strain_line_stiffness_n_per_m: f64,
+    /// The law's tangent line modulus at the initial stretch `1+α`, `h·dT/dλ(1+α)` (N/m): the
+    /// `K` of the explicit estimate.
+    pub tangent_line_stiffness_n_per_m: f64,
     /// `T0·h` (N/m).
     pub pre_tension_n_per_m: f64,
     /// `T0·h/a` (Pa).
@@ -66,7 +72,8 @@ pub struct CapsuleDerived {
     pub wall_clearance_m: f64,
     /// `centre_x − a` (m).
     pub inlet_clearance_m: f64,
-    /// `(8/π)·μ·Δx/K` for the smallest and the largest cell (s).
+    /// `(8/π)·μ·Δx/K` (with a bending modulus `8μ/(K k + κ k³)`, `k = π/Δx`) for the
+    /// smallest and the largest cell (s), `K` the tangent line modulus.
     pub explicit_stability_dt_s: [f64; 2],
     /// Where `time.dt` is against that range: `"below"`, `"within"` or `"above"`.
     pub dt_against_explicit_estimate: &'static str,
@@ -100,9 +107,14 @@ impl<'a> Resolved<'a> {
                         CouplingScheme::name(scheme)
                     )
                 };
+                let formula = if c.bending_modulus > 0.0 {
+                    "8μ/(Kk + κk³), k = π/Δx,"
+                } else {
+                    "(8/π)μΔx/K"
+                };
                 warnings.push(format!(
                     "dt = {} s is {} the explicit-membrane stability estimate \
-                     (8/π)μΔx/K = {} … {} s: {consequence}",
+                     {formula} = {} … {} s: {consequence}",
                     show(dt),
                     if position == "above" {
                         "above"
@@ -137,6 +149,8 @@ impl<'a> Resolved<'a> {
             }
             let (distance, _) = distance_to_wall(&case.channel, c.centre_x);
             CapsuleDerived {
+                small_strain_line_stiffness_n_per_m: c.small_strain_line_stiffness(),
+                tangent_line_stiffness_n_per_m: c.tangent_line_stiffness(),
                 pre_tension_n_per_m: c.pre_tension(),
                 laplace_pressure_pa: c.laplace_pressure(),
                 membrane_time_s: case.membrane_time().unwrap_or(f64::NAN),
