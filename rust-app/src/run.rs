@@ -34,7 +34,8 @@ use capsule_case::case::{Case, InitialFlow};
 use capsule_coupling::fluid::{FluidError, FluidSolver};
 use capsule_coupling::Coupler;
 use capsule_membrane::{
-    enclosed_area, front_x, max_tension, perimeter, rear_x, try_correct_area, Membrane,
+    enclosed_area, front_x, max_curvature, max_tension, perimeter, rear_x, try_correct_area,
+    Membrane,
 };
 use nalgebra::Vector2;
 use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
@@ -489,6 +490,7 @@ fn time_loop(
         summary.record_pressure(t, p, short || previous_short);
         previous_short = short;
         summary.area_drift.record(r.area, area0);
+        summary.record_curvature(t, max_curvature(&x));
 
         let front = front_x(&x);
         let outlet_margin = case.channel.length / case.mesh.nx as f64;

@@ -66,6 +66,12 @@ pub struct Summary {
     /// How `startup_excluded_until_s` was found.
     pub startup_rule: String,
     pub area_drift: AreaDrift,
+    /// Largest discrete curvature `max_i |c_i|` of the membrane over the accepted steps
+    /// (`capsule_membrane::max_curvature`: turning angle over dual length), 1/m, and when.
+    #[serde(default)]
+    pub max_curvature_per_m: Option<f64>,
+    #[serde(default)]
+    pub max_curvature_time_s: Option<f64>,
     /// Accepted time steps.
     pub steps: usize,
     /// Attempts rejected and retried with dt/2.
@@ -106,6 +112,8 @@ impl Summary {
             startup_excluded_until_s: None,
             startup_rule: String::new(),
             area_drift: AreaDrift::default(),
+            max_curvature_per_m: None,
+            max_curvature_time_s: None,
             steps: 0,
             rejected_steps: 0,
             fluid_solves: 0,
@@ -132,6 +140,14 @@ impl Summary {
             self.peak_time_s = Some(t);
             self.peak_after_retry = after_retry;
             self.blocking_factor = self.single_phase_pressure_pa.map(|s| s / p);
+        }
+    }
+
+    /// Take the membrane's largest curvature `c` (1/m) at time `t` into the maximum.
+    pub fn record_curvature(&mut self, t: f64, c: f64) {
+        if !matches!(self.max_curvature_per_m, Some(m) if c <= m) {
+            self.max_curvature_per_m = Some(c);
+            self.max_curvature_time_s = Some(t);
         }
     }
 
