@@ -197,6 +197,29 @@ def test_cross_check_of_the_ci_case(capsule_bin, private_tmp, tmp_path, discreti
     assert_no_orphans(private_tmp)
 
 
+@pytest.mark.parametrize("name", ["law_neo_hookean", "law_skalak", "bending"])
+def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_path, name):
+    """The CI-sized membrane-law scenes (cases/ci/<name>.toml): the forces of the neo-Hookean
+    and Skalak laws and of the bending energy are the membrane's, so both fluids must follow
+    them to rounding, as for the Hookean CI case."""
+    case = REPO / "cases" / "ci" / f"{name}.toml"
+    out = tmp_path / "cc"
+    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
+                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
+                         timeout=180)
+    assert run.returncode == 0, run.stdout + run.stderr
+    report = json.loads((out / "cross_check.json").read_text())
+    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
+    assert report["passed"]
+    for which in ("rust", "fenicsx"):
+        settings = read_summary(out / which)["settings"]["capsule"]
+        assert (settings["law"], settings["bending_modulus"] > 0) == {
+            "law_neo_hookean": ("neo-hookean", False), "law_skalak": ("skalak", False),
+            "bending": ("hookean", True)}[name]
+    assert_no_orphans(private_tmp)
+
+
 def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_path):
     out = tmp_path / "cc"
     run = subprocess.run([capsule_bin, "cross-check", CI_CASE, "--out", out, "--quiet",
