@@ -1,5 +1,7 @@
-//! The capsule membrane: Hookean tension (Eqs. 8–10), the point forces it puts on the fluid
-//! (Eq. 18 with the symmetry constraint Eq. 15), and its advection (Eq. 11).
+//! The capsule membrane: Hookean tension (Eqs. 8–10) or another law behind one trait
+//! ([`TensionLaw`]: line neo-Hooke, line Skalak), an optional bending energy, the point forces
+//! it puts on the fluid (Eq. 18 with the symmetry constraint Eq. 15), and its advection
+//! (Eq. 11).
 //!
 //! # Discretisation
 //!
@@ -17,6 +19,13 @@
 //! `T0 = α E/(1−ν²)` (Eq. 10). The pre-inflated initial shape has `s(0) = (1+α) s0`, so
 //! `(s(t) − s(0))/s0 + α = s(t)/s0 − 1`: the two forms are identical, and the code uses the
 //! first with `ℓ0_j = ℓ_j(t=0)/(1+α)`. `T` is a stress (Pa); `T·h` is the line tension (N/m).
+//!
+//! The other laws ([`law`]: `T = G(λ − λ⁻³)` neo-Hooke, `T = G(1+C)λ(λ² − 1)` Skalak, `G =
+//! G_s/h`, line versions at `λ2 = 1`) replace `T_j` by `T(λ_j)` of the stretch
+//! `λ_j = ℓ_j/ℓ0_j` and keep the same `ℓ0_j = ℓ_j(t=0)/(1+α)`: the pre-inflation stays
+//! geometric, the initial stretch is `1+α` and the pre-stress is the law's `T0 = T(1+α)`
+//! (Eq. 10's `αE/(1−ν²)` for Hooke). The Hookean law computes `E/(1−ν²)(ℓ/ℓ0 − 1)` by the
+//! expression of the paper's kernel, so the default path is unchanged bit for bit.
 //!
 //! # Point forces (Eqs. 7, 16–18)
 //!
@@ -53,6 +62,17 @@
 //! `∂ℓ_j/∂X_{j+1} = −∂ℓ_j/∂X_j = t_j`), with the end nodes constrained to `y = 0`. Both the
 //! half membrane and the full ring use one kernel (`membrane::elastic`): the open polyline
 //! for the half, the closed loop for the ring.
+//!
+//! # Bending
+//!
+//! With a bending modulus κ (N·m) the membrane also holds the discrete Euler–Bernoulli /
+//! Helfrich energy (zero spontaneous curvature) `E_b = (κ/2) Σ_i c_i² ℓ_i
+//! = κ Σ_i θ_i²/(ℓ_{i−1} + ℓ_i)`, `θ_i` the turning angle at node `i` and `ℓ_i` its dual length
+//! (`c_i = θ_i/ℓ_i`); πκ/R on a circle, reached at second order in 1/N. On the half membrane
+//! an end node's missing neighbour is the mirror image of its one neighbour and its energy
+//! counts half, so that the half holds half the mirrored ring's energy, as for the elastic
+//! energy; [`Membrane::nodal_forces`] adds `−∇E_b`, [`Membrane::force_jacobian`] its Jacobian
+//! (module `bending` has the formulas).
 //!
 //! # Advection (Eq. 11)
 //!
