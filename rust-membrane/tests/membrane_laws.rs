@@ -326,6 +326,19 @@ fn every_laws_forces_are_minus_the_energy_gradient() {
             let g = energy_gradient(|y| m.energy(y), &x, eps);
             let scale = max_norm(&f);
             let last = x.len() - 1;
+            let worst = (0..x.len())
+                .map(|k| {
+                    let mut gk = -g[k];
+                    if k == 0 || k == last {
+                        gk.y = 0.0;
+                    }
+                    (f[k] - gk).norm() / scale
+                })
+                .fold(0.0, f64::max);
+            eprintln!(
+                "{} κ = {kappa:e}: forces vs −∇energy {worst:.1e}",
+                law.name()
+            );
             for k in 0..x.len() {
                 let mut gk = -g[k];
                 if k == 0 || k == last {
@@ -364,6 +377,10 @@ fn every_laws_force_jacobian_matches_differences_and_is_symmetric() {
             fd.column_mut(2 * n - 1).fill(0.0);
             let scale = jac.amax();
             let err = (&jac - &fd).amax() / scale;
+            eprintln!(
+                "{} κ = {kappa:e}: half-membrane Jacobian vs differences {err:.1e}",
+                law.name()
+            );
             assert!(err <= 1e-6, "{law:?} κ = {kappa:e}: {err:e}");
             assert!((&jac - jac.transpose()).amax() <= 1e-12 * scale);
 
@@ -525,4 +542,47 @@ fn bad_law_parameters_are_refused() {
     assert!(p
         .with_law(Law::NeoHookean(NeoHookean { shear_modulus: 0.0 }))
         .is_err());
+}
+
+#[test]
+fn whole_membrane_tends_to_the_hookean_one_at_small_strain() {
+    // A nearly unstressed membrane (α = 1e-5, nodes moved by 1e-6 of a segment): the
+    // neo-Hookean and Skalak (C = 1) forces are those of the Hookean membrane of modulus
+    // 4G (ν_s = 1/2) to O(ε) (≤ 1e-4 relative, against strains ~1e-5), and those of the
+    // paper's Hookean membrane (ν = 0.499) to its 0.2 % modulus difference.
+    let c = paper_capsule();
+    let alpha = 1e-5;
+    let hooke_half = MembraneParams::new(4.0 * g(), c.thickness).unwrap();
+    let paper = paper_params();
+    for law in &laws()[1..3] {
+        let p = params(*law, 0.0);
+        let (m, mut x) = Membrane::pre_inflated_half_circle(c.centre_x, c.radius, alpha, 40, p);
+        let mut rng = Rng::new(77);
+        let l = m.rest_lengths[0];
+        let last = x.len() - 1;
+        for (k, q) in x.iter_mut().enumerate() {
+            q.x += 1e-6 * l * rng.symmetric();
+            if k != 0 && k != last {
+                q.y += 1e-6 * l * rng.symmetric();
+            }
+        }
+        let f = m.nodal_forces(&x);
+        let scale = max_norm(&f);
+        let against = |params: MembraneParams| {
+            let h = Membrane::new(m.rest_lengths.clone(), params).unwrap();
+            let fh = h.nodal_forces(&x);
+            f.iter()
+                .zip(&fh)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max)
+                / scale
+        };
+        let (half, nu499) = (against(hooke_half), against(paper));
+        eprintln!(
+            "{}: forces vs Hooke(ν=1/2) {half:.1e}, vs the paper's Hooke {nu499:.1e}",
+            law.name()
+        );
+        assert!(half <= 1e-4, "{law:?}: {half:e}");
+        assert!(nu499 <= 2.5e-3 && nu499 >= 1.5e-3, "{law:?}: {nu499:e}");
+    }
 }
