@@ -583,6 +583,6 @@ fn whole_membrane_tends_to_the_hookean_one_at_small_strain() {
             law.name()
         );
         assert!(half <= 1e-4, "{law:?}: {half:e}");
-        assert!(nu499 <= 2.5e-3 && nu499 >= 1.5e-3, "{law:?}: {nu499:e}");
+        assert!((1.5e-3..=2.5e-3).contains(&nu499), "{law:?}: {nu499:e}");
     }
 }
