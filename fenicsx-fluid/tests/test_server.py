@@ -176,12 +176,13 @@ def test_configure_refuses_a_case_of_another_schema_version(run_dir, case):
     try:
         assert server.ask({"type": "hello", "peer": "t"})["type"] == "hello_reply"
         data = json.loads(case.text)
-        for version in (0, 2):
+        current = data["schema_version"]
+        for version in (0, current - 1, current + 1):
             data["schema_version"] = version
             r = server.configure(case, case=json.dumps(data))
             assert r["type"] == "error" and r["kind"] == "bad_request", r
             assert f"`schema_version` = {version}" in r["message"], r
-            assert "schema version 1" in r["message"], r
+            assert f"schema version {current}" in r["message"], r
         r = server.configure(case, case="not json")
         assert r["kind"] == "bad_request" and "not JSON" in r["message"], r
         assert "configure must come first" in server.ask({"type": "initialise"})["message"]

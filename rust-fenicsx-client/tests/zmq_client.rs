@@ -578,7 +578,12 @@ fn failed_start_and_a_case_of_another_schema_are_reported_at_once() {
     else {
         unreachable!()
     };
-    let other = text.replacen("\"schema_version\": 1", "\"schema_version\": 2", 1);
+    let current = capsule_case::case::resolved::SCHEMA_VERSION;
+    let other = text.replacen(
+        &format!("\"schema_version\": {current}"),
+        &format!("\"schema_version\": {}", current + 1),
+        1,
+    );
     assert_ne!(other, text);
     match ask(&Message::Configure {
         case: other,
@@ -589,7 +594,8 @@ fn failed_start_and_a_case_of_another_schema_are_reported_at_once() {
             kind: ErrorKind::BadRequest,
             message,
         } => assert!(
-            message.contains("`schema_version` = 2") && message.contains("schema version 1"),
+            message.contains(&format!("`schema_version` = {}", current + 1))
+                && message.contains(&format!("schema version {current}")),
             "{message}"
         ),
         other => panic!("{other:?}"),
