@@ -9,7 +9,8 @@
 //! or deriving anything itself.
 
 use super::{
-    distance_to_wall, show, significant, Case, CouplingScheme, Discretisation, Inertia, Sampling,
+    distance_to_wall, show, significant, Case, CouplingScheme, Discretisation, Inertia,
+    MembraneLaw, Sampling,
 };
 use serde::Serialize;
 
@@ -108,7 +109,9 @@ impl<'a> Resolved<'a> {
                     )
                 };
                 let formula = if c.bending_modulus > 0.0 {
-                    "8μ/(Kk + κk³), k = π/Δx,"
+                    "8μ/(K_t k + κk³), k = π/Δx,"
+                } else if c.law != MembraneLaw::Hookean {
+                    "(8/π)μΔx/K_t"
                 } else {
                     "(8/π)μΔx/K"
                 };
