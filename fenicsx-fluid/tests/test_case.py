@@ -96,3 +96,19 @@ def test_a_case_file_the_binary_refuses_is_a_case_error(tmp_path, resolved):
     with pytest.raises(CaseError) as e:
         resolved(path)
     assert str(path) in str(e.value) and "discretisaton" in str(e.value), str(e.value)
+
+
+def test_records_carry_the_membrane_law_and_bending(tmp_path, capsule_bin, resolved):
+    """Schema 2's membrane keys (the law, Skalak's C, the bending modulus, the law's moduli):
+    the fluid does not use them (the forces are the membrane's) but takes them as written."""
+    tables = merged(capsule={"radius_ratio": 1.63, "capillary_number": 0.06, "law": "skalak",
+                             "skalak_c": 0.5, "bending_modulus": 1e-13})
+    data = _json(tmp_path, capsule_bin, tables)
+    c = resolved(tmp_path / "c.toml")
+    assert (c.capsule.law, c.capsule.skalak_c, c.capsule.bending_modulus) == ("skalak", 0.5, 1e-13)
+    d = c.derived.capsule
+    assert d.small_strain_line_stiffness_n_per_m == \
+        data["derived"]["capsule"]["small_strain_line_stiffness_n_per_m"]
+    # 2 G_s (1 + C) for Skalak
+    assert abs(d.small_strain_line_stiffness_n_per_m / (3.0 * c.capsule.shear_modulus) - 1) < 1e-14
+    assert d.tangent_line_stiffness_n_per_m > d.small_strain_line_stiffness_n_per_m
