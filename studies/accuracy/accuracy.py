@@ -271,8 +271,10 @@ def report(args):
                if r["class"] in ("converged", "recovered")]
     for r in records:  # records written before the solves were kept: from the run's summary
         summary = out / r["run"] / "summary.json"
-        if r.get("fluid_solves") is None and summary.is_file():
-            r["fluid_solves"] = json.loads(summary.read_text()).get("fluid_solves")
+        if summary.is_file() and (r.get("fluid_solves") is None or "peak_after_retry" not in r):
+            saved = json.loads(summary.read_text())
+            r["fluid_solves"] = saved.get("fluid_solves")
+            r["peak_after_retry"] = saved.get("peak_after_retry")
     by = {r["run"]: r for r in records}
     series = {name: [by[rid] for rid, _ in items if rid in by] for name, items in SERIES.items()}
     # The coupling series is a cost study (another scene at Ca_s = 0.02): its own table below.
@@ -322,7 +324,8 @@ def report(args):
         worst = f"{r['worst_error']:.2e}" if not r["series"].startswith("dt") else "(dt only)"
         drift = r["area_drift_final"]
         drift = "—" if drift is None else f"{drift:+.4f}"
-        lines.append(f"| {r['series']} | {r['run']} | {q:.6f} | "
+        suspect = " (after a retry: a halved step's transient?)" if r.get("peak_after_retry") else ""
+        lines.append(f"| {r['series']} | {r['run']} | {q:.6f}{suspect} | "
                      f"{r['peak_time_s']:.3f} | {r['rel_error']:.2e} | {worst} | "
                      f"{drift} | {r['mean_coupling_iterations']:.2f} | "
                      f"{r.get('fluid_solves') or '—'} | {r['wall_time_s']:.1f} |")
@@ -344,6 +347,7 @@ def report(args):
         # uses it) is in the table for comparison, not a recommendation.
         ok = [r for r in records if not r["series"].startswith("dt")
               and r["series"] != "pair mean" and not value(r, "capsule.area_correction")
+              and not r.get("peak_after_retry")
               and r["worst_error"] <= level]
         if math.isfinite(ref_unc) and level < ref_unc:
             lines.append(f"- {level:.0e}: not resolvable here (the reference is known to "

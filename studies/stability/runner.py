@@ -213,6 +213,7 @@ def record(run_dir, overrides, returncode, stderr, timed_out, end_s):
         "rejected_steps": s.get("rejected_steps"), "t_s": s.get("t_s"),
         "end_s": end_s,
         "peak_pressure_pa": s.get("peak_pressure_pa"), "peak_time_s": s.get("peak_time_s"),
+        "peak_after_retry": s.get("peak_after_retry"),
         "single_phase_pressure_pa": s.get("single_phase_pressure_pa"),
         "area_drift_final": drift.get("final"), "area_drift_max_abs": drift.get("max_abs"),
         "mean_coupling_iterations": s.get("mean_coupling_iterations"),
