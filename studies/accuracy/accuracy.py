@@ -339,7 +339,8 @@ def report(args):
                          f"{twin['peak_pressure_pa']:.6f} (relative difference "
                          f"{abs(r['peak_pressure_pa'] / twin['peak_pressure_pa'] - 1):.1e}), "
                          f"wall {r['wall_time_s']:.1f} s vs {twin['wall_time_s']:.1f} s "
-                         f"({r['wall_time_s'] / twin['wall_time_s']:.2f}×)")
+                         f"(run at different moments: the side-by-side ratio is "
+                         f"studies/bench_fluids.py's)")
     lines.append("")
     lines += coupling_table(series["coupling"], mesh)
     for level in (1e-2, 1e-3, 1e-4):
@@ -402,7 +403,7 @@ def plot(records, ref_unc, path, load):
     names = [n for n in SERIES if "ψ" not in n and n != "coupling"] + ["pair mean"]
     markers = dict(zip(names, "osD^vP*xhX<>dp"))
     for s in names:
-        rs = [r for r in records if r["series"] == s]
+        rs = [r for r in records if r["series"] == s and not r.get("peak_after_retry")]
         if not rs:
             continue
         ax.loglog([r["wall_time_s"] for r in rs], [max(r["rel_error"], 1e-7) for r in rs],
@@ -417,11 +418,11 @@ def plot(records, ref_unc, path, load):
     for level in (1e-2, 1e-3, 1e-4):
         ax.axhline(level, color="gray", lw=0.5)
     if math.isfinite(ref_unc):
-        ax.axhspan(1e-5, ref_unc, color="orange", alpha=0.15,
+        ax.axhspan(1e-6, ref_unc, color="orange", alpha=0.15,
                    label=f"below the reference's uncertainty ({ref_unc:.1e})")
     ax.set_xlabel("wall time (s), 2 cores shared, " + load)
     ax.set_ylabel("|peak ΔP − reference| / reference")
-    ax.set_ylim(1e-5, 0.2)
+    ax.set_ylim(1e-6, 0.2)
     ax.set_title("coarse Fig. 3 to t = 0.9 s: error vs cost", fontsize=9)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
