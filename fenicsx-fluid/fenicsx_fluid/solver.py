@@ -153,6 +153,8 @@ class FluidSolver:
         )
         self._x_mm = np.empty((0, 2))
         self._pressure_gauge = None
+        self._gauge_inlet = None  # ℓᵀ N⁻¹ of the inlet pressure (PressureGauge.functional)
+        self._trial_gauge_load = None  # the last trial's gauge load, solved at commit
         self._build_bcs()
         self._build_step_forms()
         self.dx = ufl.Measure(
@@ -399,10 +401,16 @@ class FluidSolver:
                     raise
                 self._refactorise_on_its_own_analysis()
                 self._solve(self._w_try)
+            # The pressure gauge changes the pressure only, never the velocity, and no later
+            # step reads the pressure: a trial reports its inlet pressure through the
+            # gauge's precomputed functional; the gauge itself is solved once, at commit.
+            load = None
+            p_gauge = 0.0
             if self.transfer.adjoint_stream_function and len(x):
-                self._gauge().correct(self.transfer, self.points, self._x_mm, forces, self._w_try)
+                load = self._gauge().load(self.transfer, self.points, self._x_mm, forces)
+                p_gauge = self._gauge_inlet_pressure(load)
             u = self.transfer.sample(self.points, self._x_mm, self._w_try.x.array) / UNITS.velocity
-            p = self.inlet_pressure(self._w_try)
+            p = self.inlet_pressure(self._w_try) + p_gauge
             if not (np.all(np.isfinite(u)) and np.isfinite(p)):
                 raise FluidSolveError(f"the step of dt = {dt!r} s gave a non-finite "
                                       "velocity or inlet pressure")
@@ -411,12 +419,28 @@ class FluidSolver:
             raise
         self.w.x.array[:] = self._w_try.x.array
         self._trial_dt = float(dt)
+        self._trial_gauge_load = load
         return u, p
 
+    def _gauge_inlet_pressure(self, load) -> float:
+        """The inlet pressure (Pa) of the gauge ``g`` of a load, without solving for ``g``."""
+        if self._gauge_inlet is None:
+            q = ufl.TestFunctions(self.W)[1]
+            ell = fem_petsc.assemble_vector(fem.form(q * self._ds(MARKERS["inlet"])))
+            ell.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            self._gauge_inlet = self._gauge().functional(ell)
+        return self._gauge_inlet(load) / self.cm.column_height[0] / UNITS.pressure
+
     def commit(self):
-        """Accept the last trial as ``uⁿ⁺¹``."""
+        """Accept the last trial as ``uⁿ⁺¹`` (its pressure gauge is solved and added here: a
+        failure leaves the committed state as it was)."""
         if self._trial_dt is None:
             raise FluidSolveError("commit() without a trial solve_step()")
+        if self._trial_gauge_load is not None:
+            g = self._gauge().solve(self._trial_gauge_load)
+            self.w.vector.axpy(1.0, g)
+            self.w.x.scatter_forward()
+            self._trial_gauge_load = None
         self.w_nm1.x.array[:] = self.w_n.x.array
         self.w_n.x.array[:] = self.w.x.array
         self._generation += 1
@@ -428,6 +452,7 @@ class FluidSolver:
     def rewind(self):
         """Drop the last trial (the committed state is unchanged)."""
         self._trial_dt = None
+        self._trial_gauge_load = None
 
     def inlet_pressure(self, w) -> float:
         """``p_in = (1/Hs) ∫_inlet p dy`` of the mixed function w, in Pa (summed over ranks)."""

@@ -156,9 +156,10 @@ class PressureGauge:
 
         self._d = la.create_petsc_vector(W.dofmap.index_map, W.dofmap.index_map_bs)  # ghosted
 
-    def correct(self, transfer, points, x_mm, forces, target):
-        """Add ``g`` of the forces at the points to the pressure of ``target`` (a Function of
-        W); ``points`` must be located and tabulated (the basis spreading is part of ``d``)."""
+    def load(self, transfer, points, x_mm, forces):
+        """``B M⁻¹ d`` of the forces at the points (the right-hand side of ``g``), a new
+        vector; ``points`` must be located and tabulated (the basis spreading is part of
+        ``d``)."""
         from petsc4py import PETSc
 
         d = self._d
@@ -170,10 +171,28 @@ class PressureGauge:
             loc.array[:] -= minus
         d.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         d.pointwiseMult(d, self.weights)
-        self.B.multTranspose(d, self.rhs)
-        self.ksp.solve(self.rhs, self.g)
+        rhs = self.rhs.duplicate()
+        self.B.multTranspose(d, rhs)
+        return rhs
+
+    def solve(self, rhs):
+        """``g = N⁻¹ rhs`` (a new vector; its velocity part is zero)."""
+        g = self.g.duplicate()
+        self.ksp.solve(rhs, g)
         reason = self.ksp.getConvergedReason()
         if reason < 0:
             raise RuntimeError(f"the pressure gauge solve failed (PETSc reason {reason})")
-        target.vector.axpy(1.0, self.g)
+        return g
+
+    def functional(self, ell):
+        """``ℓᵀ g`` as a function of the load: ``g ↦ ℓᵀ N⁻¹ rhs = zᵀ rhs`` with ``z = N⁻¹ ℓ``
+        (N is symmetric), ``z`` computed once. A linear functional of the pressure (the inlet
+        pressure) of a trial then costs a dot product instead of a solve."""
+        z = self.solve(ell)
+        return lambda rhs: z.dot(rhs)
+
+    def correct(self, transfer, points, x_mm, forces, target):
+        """Add ``g`` of the forces at the points to the pressure of ``target`` (a Function of
+        W)."""
+        target.vector.axpy(1.0, self.solve(self.load(transfer, points, x_mm, forces)))
         target.x.scatter_forward()

@@ -113,9 +113,10 @@ def test_pre_stressed_capsule_at_rest_has_the_laplace_jump(make_mesh, resolved, 
     s.initialise()
     x, f = pre_stressed_half_ring(CX, A, T0H, N)
     u, p_in = s.solve_step(1e-3, x, f)
+    s.commit()  # the gauge is added to the pressure of the committed state
     laplace = T0H / A
     # mean pressure over the inner disc of radius a/2 (area-weighted), and outside at the inlet
-    p = s.w.sub(1)
+    p = s.w_n.sub(1)
     msh = s.cm.msh
     import ufl
 
@@ -128,3 +129,26 @@ def test_pre_stressed_capsule_at_rest_has_the_laplace_jump(make_mesh, resolved, 
     assert abs(p_in) < 1e-3 * laplace
     # spurious currents: tiny against the membrane's velocity scale T0h/μ = 6.65e-3 m/s
     assert np.abs(u).max() < 1e-2 * T0H / 1e-3
+
+
+def test_a_trials_inlet_pressure_is_the_committed_fields_with_the_gauge_solved_once(make_mesh,
+                                                                                   resolved):
+    """The stream-function/adjoint pair: a trial reports the inlet pressure of ``p_S + g``
+    through the gauge's functional (no solve); the commit solves ``g`` and adds it. The two
+    must agree, and the gauge must matter (else the test proves nothing)."""
+    s = make_solver(make_mesh, resolved, "q2-p1disc", rest=False,
+                    coupling={"sampling": "stream-function", "spreading": "adjoint"})
+    s.initialise()
+    x, f = pre_stressed_half_ring(CX, A, T0H, N)
+    for _ in range(2):
+        _, p_trial = s.solve_step(1e-3, x, 3.0 * f)   # a rewound trial leaves nothing behind
+    s.rewind()
+    u, p_trial = s.solve_step(1e-3, x, f)
+    without_gauge = s.w.x.array.copy()
+    s.commit()
+    p_committed = s.inlet_pressure(s.w_n)
+    # the gauge: the pressure of the membrane's normal load, of the order of T0·h/a
+    g = np.abs(s.w_n.x.array - without_gauge).max() / UNITS.pressure
+    print(f"trial {p_trial:.12e}, committed {p_committed:.12e}, max|g| {g:.3e} Pa")
+    assert abs(p_trial - p_committed) < 1e-12 * abs(p_committed)
+    assert g > 0.1 * T0H / A
