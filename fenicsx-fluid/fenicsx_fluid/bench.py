@@ -4,7 +4,9 @@
 
 - matrix assembly (with Dirichlet rows/columns), factorisation (MUMPS LDLᵀ or LU),
   back-solve, right-hand-side assembly (form + lifting + BCs);
-- point sources for 238 membrane points: locate + pull back + tabulate, spread, sample.
+- point sources for 238 membrane points: locate + pull back + tabulate, spread, sample;
+- the whole ``solve_step``, and with the adjoint stream-function spreading the pressure
+  gauge's load and solve, and a ``solve_step`` + ``commit`` (where the gauge is solved).
 
 Without ``--mesh`` the mesh is written by ``target/debug/capsule mesh CASE -o TMP``. The case
 defaults to ``cases/paper/fig3.toml`` (the paper's mesh); the membrane is the pre-stressed
@@ -87,6 +89,12 @@ def bench(solver: FluidSolver, dt: float, points: int) -> dict:
         out["stream_sample_s"] = median_time(lambda: s.transfer.sample(s.points, xm, s.w.x.array))
         out["stream_spread_s"] = median_time(lambda: s.transfer.spread(s.points, xm, fi, work))
     out["solve_step_s"] = median_time(lambda: s.solve_step(dt, x, f))
+    if s.transfer.adjoint_stream_function:
+        gauge = s._gauge()
+        load = gauge.load(s.transfer, s.points, xm, fi)
+        out["gauge_load_s"] = median_time(lambda: gauge.load(s.transfer, s.points, xm, fi))
+        out["gauge_solve_s"] = median_time(lambda: gauge.solve(load))
+        out["commit_s"] = median_time(lambda: (s.solve_step(dt, x, f), s.commit()))
     out["factorisation"] = "MUMPS " + ("LDLᵀ" if s.ksp.getPC().getType() == "cholesky" else "LU")
     out["load_average_1min"] = __import__("os").getloadavg()[0]
     return out

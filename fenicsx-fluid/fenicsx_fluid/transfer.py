@@ -104,6 +104,23 @@ class Transfer:
         return points.sample(array)
 
 
+def _without_stored_zeros(A, comm):
+    """A copy of the assembled AIJ matrix ``A`` without its explicitly stored zeros (same
+    layout over the ranks: each rank's rows, global column indices)."""
+    from petsc4py import PETSc
+
+    ai, aj, av = A.getValuesCSR()
+    rows = len(ai) - 1
+    keep = av != 0.0
+    row_of = np.repeat(np.arange(rows), np.diff(ai))
+    counts = np.bincount(row_of[keep], minlength=rows)
+    new_ai = np.concatenate([[0], np.cumsum(counts)]).astype(PETSc.IntType)
+    M = PETSc.Mat().createAIJ(size=A.getSizes(), csr=(new_ai, aj[keep].astype(PETSc.IntType),
+                                                      av[keep]), comm=comm)
+    M.assemble()
+    return M
+
+
 class PressureGauge:
     """The pressure correction ``g`` of the adjoint stream-function spreading: with ``d`` the
     load the basis spreading would add (``(Wᵀ − Sᵀ) F``), ``g`` solves the least squares
@@ -121,8 +138,15 @@ class PressureGauge:
 
         u, p = ufl.TrialFunctions(W)
         v, q = ufl.TestFunctions(W)
-        self.B = fem_petsc.assemble_matrix(fem.form(-p * ufl.div(v) * dx), bcs=bcs, diagonal=0.0)
-        self.B.assemble()
+        B = fem_petsc.assemble_matrix(fem.form(-p * ufl.div(v) * dx), bcs=bcs, diagonal=0.0)
+        B.assemble()
+        # The mixed space's sparsity pattern holds every pair of a cell's unknowns, the
+        # velocity-velocity and pressure-pressure zeros included; a product with those stored
+        # zeros fills N with 10.9 M structural entries on the paper mesh (0.5 M real ones) and
+        # made a gauge solve 3.3× a Stokes back-solve. Drop them first (on one rank: the
+        # rebuilt matrix is refused by PETSc in parallel, error 63, not yet understood; there
+        # the gauge keeps the full pattern and is only slower).
+        self.B = _without_stored_zeros(B, comm) if comm.size == 1 else B
         mass = fem_petsc.assemble_matrix(fem.form(ufl.inner(u, v) * dx))
         mass.assemble()
         ones, lumped = mass.createVecs()
