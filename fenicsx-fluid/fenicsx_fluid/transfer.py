@@ -165,7 +165,13 @@ class PressureGauge:
         self.N = self.B.transposeMatMult(scaled)
         identity = weights.copy()
         identity.array[:] = is_velocity.astype(float)
-        self.N.setDiagonal(identity, addv=PETSc.InsertMode.ADD_VALUES)
+        # N has no velocity entries of its own (once B is without its stored zeros): add the
+        # identity as a matrix of its own pattern (inserting it into N entry by entry would
+        # reallocate N 53 570 times: about a minute on the paper mesh).
+        eye = PETSc.Mat().createAIJ(size=self.N.getSizes(), nnz=1, comm=comm)
+        eye.setDiagonal(identity)
+        eye.assemble()
+        self.N.axpy(1.0, eye, structure=PETSc.Mat.Structure.DIFFERENT_NONZERO_PATTERN)
         self.N.assemble()
         self.ksp = PETSc.KSP().create(comm)
         self.ksp.setOptionsPrefix(f"gauge_{id(self)}_")
