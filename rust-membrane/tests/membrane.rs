@@ -4,32 +4,13 @@
 mod membrane_common;
 
 use capsule_membrane::{FullRing, Membrane, MembraneError, MembraneParams};
-use membrane_common::{max_norm, paper_capsule, paper_params, perturbed_half, Rng};
+use membrane_common::{max_norm, paper_capsule, paper_params, perturbed_half, random_ring};
 use nalgebra::{DMatrix, DVector, Rotation2, Vector2};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
 fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
     a.x * b.y - a.y * b.x
-}
-
-/// A closed ring around `centre` with random radii and angles jittered, random rest lengths
-/// between 0.8 and 1.2 of the current ones (some segments stretched, some compressed).
-fn random_ring(points: usize, seed: u64) -> (FullRing, Vec<Vector2<f64>>) {
-    let mut rng = Rng::new(seed);
-    let a = paper_capsule().radius;
-    let centre = Vector2::new(1.0e-3, 0.2e-3);
-    let x: Vec<Vector2<f64>> = (0..points)
-        .map(|k| {
-            let theta = 2.0 * PI * (k as f64 + 0.3 * rng.symmetric()) / points as f64;
-            let r = a * (1.0 + 0.2 * rng.symmetric());
-            centre + Vector2::new(theta.cos(), theta.sin()) * r
-        })
-        .collect();
-    let rest = (0..points)
-        .map(|j| (x[(j + 1) % points] - x[j]).norm() * (1.0 + 0.2 * rng.symmetric()))
-        .collect();
-    (FullRing::new(rest, paper_params()).unwrap(), x)
 }
 
 // ---------------------------------------------------------------- tension (Eqs. 8–10)
@@ -147,7 +128,7 @@ fn half_membrane_forces_are_minus_the_energy_gradient_with_ends_on_the_axis() {
 
 #[test]
 fn full_ring_forces_are_minus_the_energy_gradient() {
-    let (ring, x) = random_ring(20, 3);
+    let (ring, x) = random_ring(20, 3, paper_params());
     let f = ring.nodal_forces(&x);
     let eps = 1e-4 * ring.rest_lengths[0];
     let g = energy_gradient(|y| ring.elastic_energy(y), &x, eps);
@@ -163,7 +144,7 @@ fn full_ring_forces_have_zero_sum_and_zero_torque() {
     for (ring, x) in [
         FullRing::pre_stressed_circle(Vector2::new(1e-3, 0.0), 3.5e-4, 0.1, 64, paper_params())
             .unwrap(),
-        random_ring(57, 5),
+        random_ring(57, 5, paper_params()),
     ] {
         let f = ring.nodal_forces(&x);
         let scale: f64 = f.iter().map(|v| v.norm()).sum();
@@ -181,7 +162,7 @@ fn full_ring_forces_have_zero_sum_and_zero_torque() {
 
 #[test]
 fn full_ring_forces_rotate_with_the_ring_and_ignore_translation() {
-    let (ring, x) = random_ring(33, 9);
+    let (ring, x) = random_ring(33, 9, paper_params());
     let f = ring.nodal_forces(&x);
     let w = ring.elastic_energy(&x);
     let rot = Rotation2::new(0.7318);
@@ -312,7 +293,7 @@ proptest! {
 
     #[test]
     fn random_closed_rings_have_zero_net_force_and_torque(points in 3usize..80, seed in any::<u64>()) {
-        let (ring, x) = random_ring(points, seed);
+        let (ring, x) = random_ring(points, seed, paper_params());
         let f = ring.nodal_forces(&x);
         let scale: f64 = f.iter().map(|v| v.norm()).sum();
         let net: Vector2<f64> = f.iter().sum();
@@ -387,7 +368,7 @@ fn half_membrane_force_jacobian_matches_differences_and_is_symmetric() {
 
 #[test]
 fn ring_force_jacobian_matches_differences_and_has_the_rigid_modes() {
-    let (ring, x) = random_ring(14, 17);
+    let (ring, x) = random_ring(14, 17, paper_params());
     let jac = ring.force_jacobian(&x);
     let fd = force_differences(|y| ring.nodal_forces(y), &x, 1e-4 * ring.rest_lengths[0]);
     let scale = jac.amax();

@@ -9,7 +9,7 @@ use capsule_case::case::MembraneLaw;
 use capsule_membrane::{
     max_curvature, FullRing, Hookean, Law, Membrane, MembraneParams, NeoHookean, Skalak, TensionLaw,
 };
-use membrane_common::{paper_capsule, paper_params, perturbed_half, Rng};
+use membrane_common::{paper_capsule, paper_params, perturbed_half, random_ring, Rng};
 use nalgebra::{DMatrix, Vector2};
 use std::f64::consts::PI;
 
@@ -60,23 +60,6 @@ fn closed_form_tension(law: &Law, lambda: f64) -> f64 {
             shear_modulus * lambda * ((lambda * lambda - 1.0) + c * (lambda * lambda - 1.0))
         }
     }
-}
-
-fn random_ring(points: usize, seed: u64, p: MembraneParams) -> (FullRing, Vec<Vector2<f64>>) {
-    let mut rng = Rng::new(seed);
-    let a = paper_capsule().radius;
-    let centre = Vector2::new(1.0e-3, 0.2e-3);
-    let x: Vec<Vector2<f64>> = (0..points)
-        .map(|k| {
-            let theta = 2.0 * PI * (k as f64 + 0.3 * rng.symmetric()) / points as f64;
-            let r = a * (1.0 + 0.2 * rng.symmetric());
-            centre + Vector2::new(theta.cos(), theta.sin()) * r
-        })
-        .collect();
-    let rest = (0..points)
-        .map(|j| (x[(j + 1) % points] - x[j]).norm() * (1.0 + 0.2 * rng.symmetric()))
-        .collect();
-    (FullRing::new(rest, p).unwrap(), x)
 }
 
 fn half_with(p: MembraneParams, points: usize, seed: u64) -> (Membrane, Vec<Vector2<f64>>) {

@@ -4,8 +4,9 @@
 #![allow(dead_code)]
 
 use capsule_case::case::Capsule;
-use capsule_membrane::{Membrane, MembraneParams};
+use capsule_membrane::{FullRing, Membrane, MembraneParams};
 use nalgebra::Vector2;
+use std::f64::consts::PI;
 
 /// The paper's capsule at Re = 1, Ca_s = 0.06, ā = 1.63, α = 0.1, ν = 0.499, h = 10 µm,
 /// 238 points, in the seed channel (Hs = 0.5 mm, H0 = 0.215 mm), water (μ = 1 mPa·s,
@@ -90,4 +91,23 @@ pub fn perturbed_half(points: usize, amplitude: f64, seed: u64) -> (Membrane, Ve
 /// Largest |F_j| of a force set.
 pub fn max_norm(f: &[Vector2<f64>]) -> f64 {
     f.iter().map(|v| v.norm()).fold(0.0, f64::max)
+}
+
+/// A closed ring around `centre` with random radii and angles jittered, random rest lengths
+/// between 0.8 and 1.2 of the current ones (some segments stretched, some compressed).
+pub fn random_ring(points: usize, seed: u64, p: MembraneParams) -> (FullRing, Vec<Vector2<f64>>) {
+    let mut rng = Rng::new(seed);
+    let a = paper_capsule().radius;
+    let centre = Vector2::new(1.0e-3, 0.2e-3);
+    let x: Vec<Vector2<f64>> = (0..points)
+        .map(|k| {
+            let theta = 2.0 * PI * (k as f64 + 0.3 * rng.symmetric()) / points as f64;
+            let r = a * (1.0 + 0.2 * rng.symmetric());
+            centre + Vector2::new(theta.cos(), theta.sin()) * r
+        })
+        .collect();
+    let rest = (0..points)
+        .map(|j| (x[(j + 1) % points] - x[j]).norm() * (1.0 + 0.2 * rng.symmetric()))
+        .collect();
+    (FullRing::new(rest, p).unwrap(), x)
 }
