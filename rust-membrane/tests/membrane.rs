@@ -4,14 +4,13 @@
 mod membrane_common;
 
 use capsule_membrane::{FullRing, Membrane, MembraneError, MembraneParams};
-use membrane_common::{max_norm, paper_capsule, paper_params, perturbed_half, random_ring};
-use nalgebra::{DMatrix, DVector, Rotation2, Vector2};
+use membrane_common::{
+    cross, energy_gradient, force_differences, max_norm, paper_capsule, paper_params,
+    perturbed_half, random_ring,
+};
+use nalgebra::{DVector, Rotation2, Vector2};
 use proptest::prelude::*;
 use std::f64::consts::PI;
-
-fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    a.x * b.y - a.y * b.x
-}
 
 // ---------------------------------------------------------------- tension (Eqs. 8–10)
 
@@ -76,30 +75,6 @@ fn end_nodes_carry_only_the_x_component_of_their_segment_pull() {
             "node {j}"
         );
     }
-}
-
-/// Central differences of the energy, step `eps` × the shape's scale.
-fn energy_gradient(
-    energy: impl Fn(&[Vector2<f64>]) -> f64,
-    x: &[Vector2<f64>],
-    eps: f64,
-) -> Vec<Vector2<f64>> {
-    let mut y = x.to_vec();
-    (0..x.len())
-        .map(|k| {
-            let mut g = Vector2::zeros();
-            for c in 0..2 {
-                let x0 = y[k][c];
-                y[k][c] = x0 + eps;
-                let wp = energy(&y);
-                y[k][c] = x0 - eps;
-                let wm = energy(&y);
-                y[k][c] = x0;
-                g[c] = (wp - wm) / (2.0 * eps);
-            }
-            g
-        })
-        .collect()
 }
 
 #[test]
@@ -318,33 +293,6 @@ proptest! {
 }
 
 // ------------------------------------------------------------ force Jacobian ∂F/∂X
-
-/// Central differences of the forces, column `2k + c`.
-fn force_differences(
-    forces: impl Fn(&[Vector2<f64>]) -> Vec<Vector2<f64>>,
-    x: &[Vector2<f64>],
-    eps: f64,
-) -> DMatrix<f64> {
-    let n = x.len();
-    let mut jac = DMatrix::zeros(2 * n, 2 * n);
-    let mut y = x.to_vec();
-    for k in 0..n {
-        for c in 0..2 {
-            let x0 = y[k][c];
-            y[k][c] = x0 + eps;
-            let fp = forces(&y);
-            y[k][c] = x0 - eps;
-            let fm = forces(&y);
-            y[k][c] = x0;
-            for i in 0..n {
-                for d in 0..2 {
-                    jac[(2 * i + d, 2 * k + c)] = (fp[i][d] - fm[i][d]) / (2.0 * eps);
-                }
-            }
-        }
-    }
-    jac
-}
 
 #[test]
 fn half_membrane_force_jacobian_matches_differences_and_is_symmetric() {

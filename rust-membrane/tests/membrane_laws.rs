@@ -9,8 +9,11 @@ use capsule_case::case::MembraneLaw;
 use capsule_membrane::{
     max_curvature, FullRing, Hookean, Law, Membrane, MembraneParams, NeoHookean, Skalak, TensionLaw,
 };
-use membrane_common::{paper_capsule, paper_params, perturbed_half, random_ring, Rng};
-use nalgebra::{DMatrix, Vector2};
+use membrane_common::{
+    cross, energy_gradient, force_differences, max_norm, paper_capsule, paper_params,
+    perturbed_half, random_ring, Rng,
+};
+use nalgebra::Vector2;
 use std::f64::consts::PI;
 
 /// The paper's shear modulus as a stress, `G = G_s/h`, Pa.
@@ -65,54 +68,6 @@ fn closed_form_tension(law: &Law, lambda: f64) -> f64 {
 fn half_with(p: MembraneParams, points: usize, seed: u64) -> (Membrane, Vec<Vector2<f64>>) {
     let (m, x) = perturbed_half(points, 0.25, seed);
     (Membrane::new(m.rest_lengths, p).unwrap(), x)
-}
-
-fn energy_gradient(
-    energy: impl Fn(&[Vector2<f64>]) -> f64,
-    x: &[Vector2<f64>],
-    eps: f64,
-) -> Vec<Vector2<f64>> {
-    let mut g = vec![Vector2::zeros(); x.len()];
-    for k in 0..x.len() {
-        for c in 0..2 {
-            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
-            xp[k][c] += eps;
-            xm[k][c] -= eps;
-            g[k][c] = (energy(&xp) - energy(&xm)) / (2.0 * eps);
-        }
-    }
-    g
-}
-
-fn force_differences(
-    forces: impl Fn(&[Vector2<f64>]) -> Vec<Vector2<f64>>,
-    x: &[Vector2<f64>],
-    eps: f64,
-) -> DMatrix<f64> {
-    let n = x.len();
-    let mut jac = DMatrix::zeros(2 * n, 2 * n);
-    for k in 0..n {
-        for c in 0..2 {
-            let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
-            xp[k][c] += eps;
-            xm[k][c] -= eps;
-            let (fp, fm) = (forces(&xp), forces(&xm));
-            for i in 0..n {
-                for d in 0..2 {
-                    jac[(2 * i + d, 2 * k + c)] = (fp[i][d] - fm[i][d]) / (2.0 * eps);
-                }
-            }
-        }
-    }
-    jac
-}
-
-fn max_norm(f: &[Vector2<f64>]) -> f64 {
-    f.iter().map(|v| v.norm()).fold(0.0, f64::max)
-}
-
-fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
-    a.x * b.y - a.y * b.x
 }
 
 // ------------------------------------------------------------ the laws: closed forms

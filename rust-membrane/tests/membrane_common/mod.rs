@@ -5,7 +5,7 @@
 
 use capsule_case::case::Capsule;
 use capsule_membrane::{FullRing, Membrane, MembraneParams};
-use nalgebra::Vector2;
+use nalgebra::{DMatrix, Vector2};
 use std::f64::consts::PI;
 
 /// The paper's capsule at Re = 1, Ca_s = 0.06, ā = 1.63, α = 0.1, ν = 0.499, h = 10 µm,
@@ -110,4 +110,60 @@ pub fn random_ring(points: usize, seed: u64, p: MembraneParams) -> (FullRing, Ve
         .map(|j| (x[(j + 1) % points] - x[j]).norm() * (1.0 + 0.2 * rng.symmetric()))
         .collect();
     (FullRing::new(rest, p).unwrap(), x)
+}
+
+/// The z-component of a × b.
+pub fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Central differences of the energy, step `eps` × the shape's scale.
+pub fn energy_gradient(
+    energy: impl Fn(&[Vector2<f64>]) -> f64,
+    x: &[Vector2<f64>],
+    eps: f64,
+) -> Vec<Vector2<f64>> {
+    let mut y = x.to_vec();
+    (0..x.len())
+        .map(|k| {
+            let mut g = Vector2::zeros();
+            for c in 0..2 {
+                let x0 = y[k][c];
+                y[k][c] = x0 + eps;
+                let wp = energy(&y);
+                y[k][c] = x0 - eps;
+                let wm = energy(&y);
+                y[k][c] = x0;
+                g[c] = (wp - wm) / (2.0 * eps);
+            }
+            g
+        })
+        .collect()
+}
+
+/// Central differences of the forces, column `2k + c`.
+pub fn force_differences(
+    forces: impl Fn(&[Vector2<f64>]) -> Vec<Vector2<f64>>,
+    x: &[Vector2<f64>],
+    eps: f64,
+) -> DMatrix<f64> {
+    let n = x.len();
+    let mut jac = DMatrix::zeros(2 * n, 2 * n);
+    let mut y = x.to_vec();
+    for k in 0..n {
+        for c in 0..2 {
+            let x0 = y[k][c];
+            y[k][c] = x0 + eps;
+            let fp = forces(&y);
+            y[k][c] = x0 - eps;
+            let fm = forces(&y);
+            y[k][c] = x0;
+            for i in 0..n {
+                for d in 0..2 {
+                    jac[(2 * i + d, 2 * k + c)] = (fp[i][d] - fm[i][d]) / (2.0 * eps);
+                }
+            }
+        }
+    }
+    jac
 }
