@@ -1,20 +1,12 @@
 //! The case file: the paper's numbers, the defaults, and one test per check of
 //! docs/CASE_FORMAT.md (each message names the file, the key and the value).
 
+#[macro_use]
+mod case_common;
+
 use capsule_case::case::{Case, CaseErrorKind, Inertia};
+use case_common::*;
 use std::path::{Path, PathBuf};
-
-fn repo_file(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
-}
-
-fn fig3() -> Case {
-    Case::from_file(repo_file("cases/paper/fig3.toml")).expect("fig3 is valid")
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs()
-}
 
 #[test]
 fn fig3_derived_quantities_match_design() {
@@ -92,74 +84,6 @@ fn every_shipped_case_is_valid() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A small valid case, and edits of it.
-
-const BASE: &[(&str, &str, &str)] = &[
-    ("mesh", "nx", "24"),
-    ("mesh", "ny", "4"),
-    ("fluid", "density", "1000.0"),
-    ("fluid", "viscosity", "1.0e-3"),
-    ("flow", "reynolds", "1.0"),
-    ("capsule", "radius_ratio", "1.63"),
-    ("capsule", "capillary_number", "0.06"),
-    ("time", "dt", "1.0e-3"),
-    ("time", "end", "0.01"),
-];
-
-/// The base case with `edits` applied: `("capsule.poisson_ratio", Some("0.6"))` sets a key
-/// (adding it if new), `("flow.reynolds", None)` removes it.
-fn text(edits: &[(&str, Option<&str>)]) -> String {
-    let mut entries: Vec<(String, String, String)> = BASE
-        .iter()
-        .map(|(t, k, v)| (t.to_string(), k.to_string(), v.to_string()))
-        .collect();
-    for (dotted, value) in edits {
-        let (table, key) = dotted.rsplit_once('.').unwrap_or(("", dotted));
-        let pos = entries.iter().position(|(t, k, _)| t == table && k == key);
-        match (pos, value) {
-            (Some(p), Some(v)) => entries[p].2 = v.to_string(),
-            (Some(p), None) => {
-                entries.remove(p);
-            }
-            (None, Some(v)) => entries.push((table.into(), key.into(), v.to_string())),
-            (None, None) => panic!("no key {dotted} to remove"),
-        }
-    }
-    let mut out = String::new();
-    for (_, k, v) in entries.iter().filter(|(t, _, _)| t.is_empty()) {
-        out += &format!("{k} = {v}\n");
-    }
-    let mut tables: Vec<&str> = Vec::new();
-    for (t, _, _) in &entries {
-        if !t.is_empty() && !tables.contains(&t.as_str()) {
-            tables.push(t);
-        }
-    }
-    for t in tables {
-        out += &format!("\n[{t}]\n");
-        for (_, k, v) in entries.iter().filter(|(tt, _, _)| tt == t) {
-            out += &format!("{k} = {v}\n");
-        }
-    }
-    out
-}
-
-fn parse(edits: &[(&str, Option<&str>)]) -> Result<Case, capsule_case::case::CaseError> {
-    Case::from_str(&text(edits), "cases/test_case.toml")
-}
-
-/// The message of the error of `edits`; it names the file.
-fn error(edits: &[(&str, Option<&str>)]) -> String {
-    let e = parse(edits).expect_err("the case should be rejected");
-    let msg = e.to_string();
-    assert!(msg.starts_with("cases/test_case.toml"), "{msg}");
-    msg
-}
-
-fn set(key: &'static str, value: &'static str) -> Vec<(&'static str, Option<&'static str>)> {
-    vec![(key, Some(value))]
-}
-
 #[test]
 fn defaults_are_those_of_case_format() {
     let case = parse(&[]).unwrap();
@@ -291,24 +215,7 @@ fn auto_inertia_follows_reynolds_and_time_scales() {
     assert_eq!(i, Inertia::None, "{why}");
 }
 
-// ---------------------------------------------------------------------------------------------
 // One test per check: the message names the file (see `error`), the key and the value.
-
-fn assert_names(msg: &str, key: &str, value: &str) {
-    assert!(msg.contains(&format!("`{key}`")), "key {key} not in: {msg}");
-    assert!(msg.contains(value), "value {value} not in: {msg}");
-    assert!(msg.contains("expected"), "no expectation in: {msg}");
-}
-
-macro_rules! rejects {
-    ($name:ident, $edits:expr, $key:expr, $value:expr) => {
-        #[test]
-        fn $name() {
-            let msg = error(&$edits);
-            assert_names(&msg, $key, $value);
-        }
-    };
-}
 
 const CHANNEL: [(&str, Option<&str>); 3] = [
     ("channel.hs", Some("0.5e-3")),
@@ -697,117 +604,4 @@ fn invalid_case_files_in_tests_data() {
     }
 }
 
-// ---------------------------------------------------------------------------------------------
-// The membrane law and the bending modulus (issue 13, item 4).
-
-#[test]
-fn membrane_law_defaults_to_the_papers_hookean_without_bending() {
-    use capsule_case::case::MembraneLaw;
-    let c = parse(&[]).unwrap().capsule.unwrap();
-    assert_eq!(c.law, MembraneLaw::Hookean);
-    assert_eq!((c.skalak_c, c.bending_modulus), (1.0, 0.0));
-    assert_eq!(
-        c.pre_stress,
-        c.pre_inflation * (c.youngs_modulus / (1.0 - 0.499 * 0.499))
-    );
-    assert_eq!(c.tangent_line_stiffness(), c.line_stiffness);
-    let json = serde_json::to_value(parse(&[]).unwrap()).unwrap();
-    assert_eq!(json["capsule"]["law"], "hookean");
-    assert_eq!(json["capsule"]["skalak_c"], 1.0);
-    assert_eq!(json["capsule"]["bending_modulus"], 0.0);
-}
-
-#[test]
-fn each_law_has_its_pre_stress_and_tangent_modulus() {
-    use capsule_case::case::MembraneLaw;
-    let hooke = parse(&[]).unwrap().capsule.unwrap();
-    let g = hooke.shear_modulus / hooke.thickness;
-    let l: f64 = 1.1;
-    let nh = parse(&set("capsule.law", "\"neo-hookean\""))
-        .unwrap()
-        .capsule
-        .unwrap();
-    assert_eq!(nh.law, MembraneLaw::NeoHookean);
-    assert!(rel(nh.pre_stress, g * (l - l.powi(-3))) < 1e-14);
-    assert!(
-        rel(
-            nh.tangent_line_stiffness(),
-            g * (1.0 + 3.0 * l.powi(-4)) * 1e-5
-        ) < 1e-14
-    );
-    assert!(rel(nh.small_strain_line_stiffness(), 4.0 * hooke.shear_modulus) < 1e-14);
-    let sk = parse(&[
-        ("capsule.law", Some("\"skalak\"")),
-        ("capsule.skalak_c", Some("0.4")),
-    ])
-    .unwrap()
-    .capsule
-    .unwrap();
-    assert!(rel(sk.pre_stress, g * 1.4 * l * (l * l - 1.0)) < 1e-14);
-    assert!(rel(sk.small_strain_line_stiffness(), 2.8 * hooke.shear_modulus) < 1e-14);
-    // the Laplace load of the law: T0·h/a
-    assert!(rel(sk.laplace_pressure(), sk.pre_stress * 1e-5 / sk.radius) < 1e-14);
-}
-
-#[test]
-fn bending_enters_the_explicit_stability_estimate() {
-    // dt ≲ 8μ/(K k + κ k³), k = π/Δx: κ = 0 gives the (8/π)μΔx/K of before; a κ with
-    // κ k² = K at the smallest cell halves the estimate there.
-    let base = parse(&[]).unwrap();
-    let (lo0, hi0) = base.explicit_stability_dt();
-    let c = base.capsule.unwrap();
-    let (dx_min, _) = base.quad_mesh().cell_size_range();
-    let k = std::f64::consts::PI / dx_min;
-    let kappa = c.line_stiffness / (k * k);
-    let text = format!("{kappa:e}");
-    let bent = Case::from_str(
-        &text_with_owned("capsule.bending_modulus", &text),
-        "cases/test_case.toml",
-    )
-    .unwrap();
-    let (lo, hi) = bent.explicit_stability_dt();
-    assert!(rel(lo, 0.5 * lo0) < 1e-12, "{lo} vs {lo0}");
-    assert!(hi < hi0 && hi > 0.5 * hi0);
-}
-
-fn text_with_owned(key: &str, value: &str) -> String {
-    let (table, k) = key.rsplit_once('.').unwrap();
-    text(&[]).replace(
-        &format!("[{table}]\n"),
-        &format!("[{table}]\n{k} = {value}\n"),
-    )
-}
-
-#[test]
-fn unknown_law_is_an_error_naming_key_value_and_choices() {
-    let msg = error(&set("capsule.law", "\"mooney-rivlin\""));
-    assert!(
-        msg.contains("`capsule.law`") && msg.contains("mooney-rivlin"),
-        "{msg}"
-    );
-    for choice in ["hookean", "neo-hookean", "skalak"] {
-        assert!(msg.contains(choice), "{choice} not listed: {msg}");
-    }
-}
-
-rejects!(
-    rejects_negative_bending_modulus,
-    set("capsule.bending_modulus", "-1e-18"),
-    "capsule.bending_modulus",
-    "-1e-18"
-);
-rejects!(
-    rejects_skalak_c_at_minus_one_half,
-    [
-        ("capsule.law", Some("\"skalak\"")),
-        ("capsule.skalak_c", Some("-0.5"))
-    ],
-    "capsule.skalak_c",
-    "-0.5"
-);
-rejects!(
-    rejects_skalak_c_not_finite,
-    set("capsule.skalak_c", "nan"),
-    "capsule.skalak_c",
-    "NaN"
-);
+// The membrane law and the bending modulus: tests/case_laws.rs.
