@@ -23,11 +23,13 @@ pub mod file;
 pub mod limits;
 pub mod resolved;
 mod validate;
+mod wall_file;
 
 pub use clearance::distance_to_wall;
 pub use display::{approx, show, significant};
 pub use error::{CaseError, CaseErrorKind};
 pub use validate::PAPER_CHANNEL;
+pub use wall_file::MAX_ROWS as WALL_FILE_MAX_ROWS;
 
 /// Fluid discretisation (velocity–pressure pair) on the quad mesh.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

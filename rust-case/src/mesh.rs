@@ -1,7 +1,8 @@
 //! The one mesh both fluid solvers use: the structured mapped quad mesh of the half channel
 //! (docs/ARCHITECTURE.md, "The mesh").
 //!
-//! Node `(i, j)` sits at `x_i = i·L/nx`, `y_j = (j/ny)·H(x_i)` with `H` the wall of Eq. 1.
+//! Node `(i, j)` sits at `x_i = i·L/nx`, `y_j = (j/ny)·H(x_i)` with `H` the wall (Eq. 1 or
+//! another profile, `crate::channel`).
 //! The geometry is bilinear: cell edges are straight chords, so higher-order nodes lie on the
 //! chords, not on the cosine. Boundary facets are listed by walking the boundary of the
 //! structured grid, never found by a geometric predicate on the wall (docs/PHYSICS.md §4).
@@ -111,7 +112,7 @@ impl QuadMesh {
             facets.push(([node(0, j + 1), node(0, j)], FacetMarker::Inlet));
         }
         QuadMesh {
-            channel: *channel,
+            channel: channel.clone(),
             nx,
             ny,
             nodes,
@@ -164,7 +165,7 @@ impl QuadMesh {
     pub fn cell_size_range(&self) -> (f64, f64) {
         let dx = self.channel.length / self.nx as f64;
         let dy_min = self.channel.h0 / self.ny as f64;
-        let dy_max = self.channel.hs / self.ny as f64;
+        let dy_max = self.channel.max_height() / self.ny as f64;
         (dx.min(dy_min), dx.max(dy_max))
     }
 }
@@ -174,11 +175,7 @@ mod tests {
     use super::*;
 
     fn mesh(nx: usize, ny: usize) -> QuadMesh {
-        let c = Channel {
-            hs: 0.5e-3,
-            h0: 0.215e-3,
-            length: 4.5e-3,
-        };
+        let c = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
         QuadMesh::channel(&c, &MeshSpec { nx, ny })
     }
 

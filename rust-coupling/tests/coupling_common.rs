@@ -148,11 +148,7 @@ pub fn seed_case(
     Case {
         name: "test".into(),
         source: dir.join("test.toml"),
-        channel: capsule_case::Channel {
-            hs,
-            h0: 0.215e-3,
-            length: 4.5e-3,
-        },
+        channel: capsule_case::Channel::cosine(hs, 0.215e-3, 4.5e-3, 1),
         mesh: MeshSpec { nx: 243, ny: 27 },
         fluid: Fluid {
             density: rho,

@@ -17,11 +17,7 @@ use nalgebra::Vector2;
 const DT: f64 = 1e-3;
 
 fn mesh() -> QuadMesh {
-    let channel = Channel {
-        hs: 0.5e-3,
-        h0: 0.215e-3,
-        length: 4.5e-3,
-    };
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     QuadMesh::channel(&channel, &MeshSpec { nx: 81, ny: 9 })
 }
 

@@ -51,11 +51,7 @@ fn settings(pressure: PressureSpace, inertia: Inertia) -> FluidSettings {
 }
 
 fn main() {
-    let channel = Channel {
-        hs: 0.5e-3,
-        h0: 0.215e-3,
-        length: 4.5e-3,
-    };
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 243, ny: 27 });
     println!("27×243 seed mesh, dt = 1e-3, medians of 5 (one core)");
     // 238 points on a half circle (radius 0.35045 mm at x = 0.75 mm).

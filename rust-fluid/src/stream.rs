@@ -123,7 +123,7 @@ impl StreamFunction {
         StreamFunction {
             nx,
             ny,
-            channel: mesh.channel,
+            channel: mesh.channel.clone(),
             edge_heights,
             along: SlopeOperator::new(nx + 1, SplineEnd::NotAKnot, SplineEnd::NotAKnot),
             across: SlopeOperator::new(ny + 1, SplineEnd::Natural, SplineEnd::Clamped),

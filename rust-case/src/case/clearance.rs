@@ -79,20 +79,12 @@ mod tests {
     use super::*;
 
     fn seed() -> Channel {
-        Channel {
-            hs: 0.5e-3,
-            h0: 0.215e-3,
-            length: 4.5e-3,
-        }
+        Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1)
     }
 
     #[test]
     fn straight_channel_distance_is_the_half_height() {
-        let c = Channel {
-            hs: 1e-3,
-            h0: 1e-3,
-            length: 5e-3,
-        };
+        let c = Channel::cosine(1e-3, 1e-3, 5e-3, 1);
         let (d, _) = distance_to_wall(&c, 2e-3);
         assert!((d - 1e-3).abs() < 1e-15);
     }

@@ -31,16 +31,32 @@ pub struct CaseFile {
     pub output: OutputFile,
 }
 
-/// `[channel]`: Eq. 1. Absent: the paper's channel. Present: all three keys are required.
+/// `[channel]`. Absent: the paper's channel. The cosine wall (Eq. 1, the default profile)
+/// needs `hs`, `h0` and `length`; a wall from a file takes `H` from the file.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChannelFile {
     /// m, `Hs`.
-    pub hs: f64,
+    pub hs: Option<f64>,
     /// m, `H0`.
-    pub h0: f64,
+    pub h0: Option<f64>,
     /// m, `L`.
-    pub length: f64,
+    pub length: Option<f64>,
+    pub profile: Option<WallProfile>,
+    /// Periods of the cosine over `L`.
+    pub throats: Option<i64>,
+    /// CSV of `x, H` (m), relative to the case file.
+    pub profile_file: Option<PathBuf>,
+}
+
+/// `channel.profile`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallProfile {
+    /// Eq. 1, repeated `channel.throats` times.
+    Cosine,
+    /// `channel.profile_file`.
+    File,
 }
 
 /// `[mesh]`.

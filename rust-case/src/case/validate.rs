@@ -13,12 +13,11 @@ use super::{
 use crate::channel::Channel;
 use std::path::{Path, PathBuf};
 
+mod channel;
+use channel::channel;
+
 /// The paper's channel (§3): Hs = 0.5 mm, H0 = 0.215 mm, L = 4.5 mm.
-pub const PAPER_CHANNEL: Channel = Channel {
-    hs: 0.5e-3,
-    h0: 0.215e-3,
-    length: 4.5e-3,
-};
+pub const PAPER_CHANNEL: Channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
 
 struct Checker<'a> {
     path: &'a Path,
@@ -112,30 +111,9 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
         ));
     }
 
-    let channel = match raw.channel {
+    let channel = match &raw.channel {
         None => PAPER_CHANNEL,
-        Some(ch) => {
-            let hs = c.positive("channel.hs", ch.hs, "a half height Hs in m")?;
-            let length = c.positive("channel.length", ch.length, "a channel length L in m")?;
-            let beta = ch.h0 / hs;
-            if !(beta.is_finite() && beta > 0.0 && beta <= 1.0) {
-                return Err(c.invalid(
-                    "channel.h0",
-                    show(ch.h0),
-                    format!(
-                        "a throat half height H0 in m with β = H0/Hs in (0, 1] \
-                         (here β = {}; Hs = {} m)",
-                        approx(beta),
-                        show(hs)
-                    ),
-                ));
-            }
-            Channel {
-                hs,
-                h0: ch.h0,
-                length,
-            }
-        }
+        Some(ch) => channel(&c, ch)?,
     };
 
     let mesh = MeshSpec {
@@ -284,7 +262,7 @@ fn capsule(
         }
     };
 
-    let centre_x = f.centre_x.unwrap_or(channel.length / 6.0);
+    let centre_x = f.centre_x.unwrap_or(channel.period() / 6.0);
     let centre_note = if f.centre_x.is_some() {
         ""
     } else {

@@ -4,9 +4,9 @@
 //! `n + 1`), then the elements: the boundary lines in the order of the boundary walk
 //! (symmetry, outlet, wall, inlet) with physical = elementary tag = facet marker 1–4, then the
 //! quads in the order `c = j·nx + i`, counter-clockwise, tag [`CELL_TAG`]. `$PhysicalNames`
-//! names the tags. A section `$CapsuleChannel` holds `hs h0 length nx ny`, so that the file can
-//! be read back into a [`QuadMesh`]; gmsh and meshio skip sections they do not know (the MSH
-//! format says so).
+//! names the tags. A section `$CapsuleChannel` (module `channel_section`) holds the channel and
+//! `nx ny`, so that the file can be read back into a [`QuadMesh`]; gmsh and meshio skip
+//! sections they do not know (the MSH format says so).
 //!
 //! Coordinates are written with Rust's shortest round-trip representation: reading the file
 //! gives the same `f64` bits (meshio too), so a checksum of what was read equals that of what
@@ -21,6 +21,11 @@ use crate::case::MeshSpec;
 use crate::channel::Channel;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+mod channel_section;
+
+/// The most rows of a wall table in `$CapsuleChannel` (the case's own limit).
+pub const MAX_TABLE_ROWS: usize = crate::case::WALL_FILE_MAX_ROWS;
 
 /// A mesh file that cannot be written or used.
 #[derive(Debug, thiserror::Error)]
@@ -62,12 +67,7 @@ impl QuadMesh {
         }
         let _ = writeln!(s, "2 {CELL_TAG} \"fluid\"");
         s.push_str("$EndPhysicalNames\n");
-        let c = &self.channel;
-        let _ = writeln!(
-            s,
-            "$CapsuleChannel\n{:e} {:e} {:e} {} {}\n$EndCapsuleChannel",
-            c.hs, c.h0, c.length, self.nx, self.ny
-        );
+        channel_section::write(&mut s, &self.channel, self.nx, self.ny);
         let _ = writeln!(s, "$Nodes\n{}", self.nodes.len());
         for (k, [x, y]) in self.nodes.iter().enumerate() {
             let _ = writeln!(s, "{} {x:e} {y:e} 0", k + 1);
@@ -116,7 +116,7 @@ impl QuadMesh {
         let expected = QuadMesh::channel(&file.channel, &file.spec);
         check_structure(path, &file, &expected)?;
         Ok(QuadMesh {
-            channel: file.channel,
+            channel: file.channel.clone(),
             nx: file.spec.nx,
             ny: file.spec.ny,
             nodes: file.nodes,
@@ -309,37 +309,7 @@ impl<'a> Parser<'a> {
                     format = true;
                 }
                 "CapsuleChannel" => {
-                    let line = self.next("`hs h0 length nx ny`")?;
-                    let f: Vec<&str> = line.1.split_whitespace().collect();
-                    let parsed = (f.len() == 5)
-                        .then(|| {
-                            Some((
-                                f[0].parse::<f64>().ok()?,
-                                f[1].parse::<f64>().ok()?,
-                                f[2].parse::<f64>().ok()?,
-                                f[3].parse::<usize>().ok()?,
-                                f[4].parse::<usize>().ok()?,
-                            ))
-                        })
-                        .flatten();
-                    let Some((hs, h0, length, nx, ny)) = parsed else {
-                        return Err(self.error(
-                            Some(line.0),
-                            format!("expected `hs h0 length nx ny`, found `{}`", line.1),
-                        ));
-                    };
-                    let valid = hs > 0.0 && h0 > 0.0 && h0 <= hs && length > 0.0;
-                    if !valid || nx == 0 || ny == 0 || !(hs.is_finite() && length.is_finite()) {
-                        return Err(self.error(
-                            Some(line.0),
-                            format!(
-                                "not a channel: `{}` (expected 0 < h0 ≤ hs, length > 0, \
-                                 nx, ny ≥ 1)",
-                                line.1
-                            ),
-                        ));
-                    }
-                    channel = Some((Channel { hs, h0, length }, MeshSpec { nx, ny }));
+                    channel = Some(self.channel_section()?);
                     self.end(name)?;
                 }
                 "Nodes" => {

@@ -9,15 +9,11 @@ use capsule_fluid::{FluidSettings, NewtonSettings, PressureSpace};
 
 /// The seed channel (Hs = 0.5 mm, H0 = 0.215 mm, L = 4.5 mm).
 pub fn seed_channel() -> Channel {
-    Channel {
-        hs: 0.5e-3,
-        h0: 0.215e-3,
-        length: 4.5e-3,
-    }
+    Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1)
 }
 
 pub fn straight_channel(hs: f64, length: f64) -> Channel {
-    Channel { hs, h0: hs, length }
+    Channel::cosine(hs, hs, length, 1)
 }
 
 pub fn mesh(channel: &Channel, nx: usize, ny: usize) -> QuadMesh {
