@@ -24,7 +24,7 @@ from typing import Optional
 
 #: The schema version of the resolved case JSON this module reads (Rust:
 #: ``capsule_case::case::resolved::SCHEMA_VERSION``).
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 
 class CaseError(ValueError):
@@ -34,27 +34,70 @@ class CaseError(ValueError):
 
 
 @dataclass(frozen=True)
+class Profile:
+    """The shape of the wall (Rust: ``capsule_case::channel::Profile``): ``kind`` ``"cosine"``
+    (Eq. 1 repeated ``throats`` times over the length) or ``"table"`` (the rows ``x``, ``h`` of
+    ``file`` with the Hermite slopes ``slope`` that Rust computed, Fritsch–Carlson)."""
+
+    kind: str
+    throats: int = 1
+    file: str = ""
+    x: tuple = ()
+    h: tuple = ()
+    slope: tuple = ()
+
+
+@dataclass(frozen=True)
 class Channel:
-    """The half channel of Eq. 1 (m)."""
+    """The half channel (m): ``hs`` = H(0), ``h0`` = min H, ``length`` L, and the wall."""
 
     hs: float
     h0: float
     length: float
+    profile: Profile
 
-    def height(self, x):
-        """The wall ``H(x) = Hs/2 [(1+β) + (1−β) cos(2πx/L)]`` of Eq. 1, ``β = H0/Hs``
-        (works on numpy arrays)."""
+    @property
+    def period(self):
+        """One period of the cosine, ``L/throats`` (L for a table)."""
+        return self.length / self.profile.throats if self.profile.kind == "cosine" else self.length
+
+    def _interval(self, x):
         import numpy as np
 
-        b = self.h0 / self.hs
-        return 0.5 * self.hs * ((1 + b) + (1 - b) * np.cos(2 * np.pi * np.asarray(x) / self.length))
+        xs = np.asarray(self.profile.x)
+        k = np.clip(np.searchsorted(xs, x, side="right"), 1, len(xs) - 1) - 1
+        d = xs[k + 1] - xs[k]
+        return k, d, (x - xs[k]) / d
+
+    def height(self, x):
+        """The wall ``H(x)`` (works on numpy arrays): Eq. 1, ``Hs/2 [(1+β) + (1−β)
+        cos(2πx/ℓ)]`` with ``β = H0/Hs`` and ``ℓ`` the period, or the table's cubic Hermite
+        (the same formula as Rust's ``WallTable::height``)."""
+        import numpy as np
+
+        x = np.asarray(x, dtype=float)
+        if self.profile.kind == "cosine":
+            b = self.h0 / self.hs
+            return 0.5 * self.hs * ((1 + b) + (1 - b) * np.cos(2 * np.pi * x / self.period))
+        h, m = np.asarray(self.profile.h), np.asarray(self.profile.slope)
+        k, d, t = self._interval(x)
+        t2, t3 = t * t, t * t * t
+        return ((2 * t3 - 3 * t2 + 1) * h[k] + (t3 - 2 * t2 + t) * d * m[k]
+                + (-2 * t3 + 3 * t2) * h[k + 1] + (t3 - t2) * d * m[k + 1])
 
     def slope(self, x):
         """``dH/dx`` of the wall (works on numpy arrays)."""
         import numpy as np
 
-        k = 2 * np.pi / self.length
-        return -0.5 * self.hs * (1 - self.h0 / self.hs) * k * np.sin(k * np.asarray(x))
+        x = np.asarray(x, dtype=float)
+        if self.profile.kind == "cosine":
+            k = 2 * np.pi / self.period
+            return -0.5 * self.hs * (1 - self.h0 / self.hs) * k * np.sin(k * x)
+        h, m = np.asarray(self.profile.h), np.asarray(self.profile.slope)
+        k, d, t = self._interval(x)
+        t2 = t * t
+        return ((6 * t2 - 6 * t) * (h[k] - h[k + 1]) / d + (3 * t2 - 4 * t + 1) * m[k]
+                + (3 * t2 - 2 * t) * m[k + 1])
 
 
 @dataclass(frozen=True)
@@ -253,6 +296,8 @@ def _record(cls, data, where, prefix=""):
         table = prefix.rstrip(".")
         if (table, f.name) in _OPTIONAL and v is None:
             values[f.name] = None
+        elif cls is Channel and f.name == "profile":
+            values[f.name] = _profile(v, where, f"{key}.")
         elif f.name in _NESTED and not (table == "derived" and f.name != "capsule"):
             sub = CapsuleDerived if (table, f.name) == ("derived", "capsule") else _NESTED[f.name]
             values[f.name] = _record(sub, v, where, f"{key}.")
@@ -260,6 +305,31 @@ def _record(cls, data, where, prefix=""):
             kind = f.type.replace("Optional[", "").rstrip("]")
             values[f.name] = _value(where, key, kind, v)
     return cls(**values)
+
+
+#: The keys of each kind of ``channel.profile`` (a tagged union in the JSON).
+_PROFILE_KEYS = {"cosine": {"kind": "str", "throats": "int"},
+                 "table": {"kind": "str", "file": "str", "x": "tuple", "h": "tuple",
+                           "slope": "tuple"}}
+
+
+def _profile(data, where, prefix):
+    if not isinstance(data, dict) or data.get("kind") not in _PROFILE_KEYS:
+        raise CaseError(f"{where}: `{prefix}kind` of {json.dumps(data)[:60]}: expected "
+                        f"one of {sorted(_PROFILE_KEYS)}")
+    keys = _PROFILE_KEYS[data["kind"]]
+    if set(data) != set(keys):
+        raise CaseError(f"{where}: `{prefix.rstrip('.')}` has the keys {sorted(data)}, expected "
+                        f"{sorted(keys)} for kind {data['kind']!r}")
+    values = {k: _value(where, f"{prefix}{k}", kind, data[k]) for k, kind in keys.items()}
+    if values["kind"] == "table":
+        n = len(values["x"])
+        if n < 2 or len(values["h"]) != n or len(values["slope"]) != n:
+            raise CaseError(f"{where}: `{prefix}x`, `h`, `slope` must be lists of one length "
+                            "≥ 2")
+        for k in ("x", "h", "slope"):
+            values[k] = tuple(_value(where, f"{prefix}{k}", "float", v) for v in values[k])
+    return Profile(**values)
 
 
 def from_json(text: str, where: str = "the resolved case") -> Case:

@@ -251,7 +251,10 @@ fn check_prints_the_membrane_law_and_the_bending_modulus() {
     let o = capsule(&["check", "cases/scenes/bending.toml", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("valid JSON");
-    assert_eq!(j["schema_version"], 2);
+    assert_eq!(
+        j["schema_version"],
+        capsule_case::case::resolved::SCHEMA_VERSION
+    );
     assert_eq!(j["capsule"]["law"], "hookean");
     assert_eq!(j["capsule"]["bending_modulus"], 1e-13);
     let d = &j["derived"]["capsule"];

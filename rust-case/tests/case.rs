@@ -456,7 +456,7 @@ fn touching_is_distance_equal_to_radius() {
         owned.iter().map(|(k, v)| (*k, v.as_deref())).collect();
     let msg = error(&borrowed);
     assert!(
-        msg.contains("`capsule.centre_x`") && msg.contains("default, L/6"),
+        msg.contains("`capsule.centre_x`") && msg.contains("default, ℓ/6"),
         "{msg}"
     );
     let owned = edits(&below);

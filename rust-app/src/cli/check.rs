@@ -8,6 +8,7 @@
 
 use capsule_case::case::resolved::Resolved;
 use capsule_case::case::{approx, show, significant, Case, CouplingScheme, Inertia, MembraneLaw};
+use capsule_case::channel::Profile;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -48,18 +49,42 @@ impl AsTable for Resolved<'_> {
 
         let ch = &case.channel;
         t.section("channel (Eq. 1)");
+        match &ch.profile {
+            Profile::Cosine { throats } => t.text(
+                "wall",
+                "cosine",
+                &if *throats == 1 {
+                    "Eq. 1, one throat".to_string()
+                } else {
+                    format!(
+                        "Eq. 1 repeated {throats} times: period ℓ = L/{throats} = {} mm",
+                        significant(ch.period() * 1e3, 4)
+                    )
+                },
+            ),
+            Profile::Table(w) => t.text(
+                "wall",
+                "table",
+                &format!(
+                    "{} rows of {} (monotone cubic Hermite); throats at x = {} mm",
+                    w.x.len(),
+                    w.file.display(),
+                    throat_list(&ch.throats())
+                ),
+            ),
+        }
         t.row(
             "Hs",
             mm(ch.hs, None),
             "mm",
-            "half height at inlet and outlet",
+            "half height at the inlet, H(0)",
             m(ch.hs),
         );
         t.row(
             "H0",
             mm(ch.h0, None),
             "mm",
-            "half height at the throat",
+            "half height at the throat, min H",
             m(ch.h0),
         );
         t.row(
@@ -483,6 +508,18 @@ fn kebab(v: &impl Serialize) -> String {
 }
 
 /// A length in mm: to `digits` significant digits, or as given (6 digits, trimmed).
+/// The throats' x in mm, at most eight of them.
+fn throat_list(xs: &[f64]) -> String {
+    if xs.is_empty() {
+        return "none (no local minimum inside)".into();
+    }
+    let mut v: Vec<String> = xs.iter().take(8).map(|x| significant(x * 1e3, 4)).collect();
+    if xs.len() > 8 {
+        v.push(format!("… ({} in all)", xs.len()));
+    }
+    v.join(", ")
+}
+
 fn mm(v: f64, digits: Option<usize>) -> String {
     match digits {
         Some(n) => significant(v * 1e3, n),

@@ -266,7 +266,7 @@ fn capsule(
     let centre_note = if f.centre_x.is_some() {
         ""
     } else {
-        " (the default, L/6)"
+        " (the default, ℓ/6: a sixth of the first period of the wall)"
     };
     let key = "capsule.centre_x";
     if !centre_x.is_finite() || centre_x - radius <= 0.0 {
