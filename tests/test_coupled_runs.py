@@ -220,6 +220,28 @@ def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_
     assert_no_orphans(private_tmp)
 
 
+@pytest.mark.parametrize("name", ["two_throats", "asymmetric_throat"])
+def test_cross_check_of_the_wall_profile_ci_cases(capsule_bin, private_tmp, tmp_path, name):
+    """The CI-sized wall-profile scenes (cases/ci/<name>.toml): two cosine throats in series
+    and a wall from a table. Both fluids build the same mesh and evaluate the same wall (the
+    table's cubic Hermite through the stream-function sampling's map), so the single-phase
+    pressure, ΔP(t) and the membrane must agree to rounding."""
+    case = REPO / "cases" / "ci" / f"{name}.toml"
+    out = tmp_path / "cc"
+    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
+                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
+                         timeout=180)
+    assert run.returncode == 0, run.stdout + run.stderr
+    report = json.loads((out / "cross_check.json").read_text())
+    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
+    assert report["passed"]
+    for which in ("rust", "fenicsx"):
+        profile = read_summary(out / which)["settings"]["channel"]["profile"]
+        assert profile["kind"] == {"two_throats": "cosine", "asymmetric_throat": "table"}[name]
+    assert_no_orphans(private_tmp)
+
+
 def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_path):
     out = tmp_path / "cc"
     run = subprocess.run([capsule_bin, "cross-check", CI_CASE, "--out", out, "--quiet",

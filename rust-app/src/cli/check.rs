@@ -48,7 +48,7 @@ impl AsTable for Resolved<'_> {
         ));
 
         let ch = &case.channel;
-        t.section("channel (Eq. 1)");
+        t.section("channel");
         match &ch.profile {
             Profile::Cosine { throats } => t.text(
                 "wall",
