@@ -18,6 +18,7 @@ import csv
 import json
 import math
 import re
+import sys
 import tomllib
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -32,15 +33,37 @@ class ResultsError(Exception):
 # --- the channel (Eq. 1) -------------------------------------------------------------------
 
 class Channel:
-    """``H(x) = Hs/2 [(1+β) + (1−β) cos(2πx/L)]``, β = H0/Hs (Eq. 1 of the paper)."""
+    """The wall of a run's channel. Without ``profile`` (or with one cosine throat) Eq. 1 of
+    the paper, ``H(x) = Hs/2 [(1+β) + (1−β) cos(2πx/L)]``, β = H0/Hs; with the ``profile`` of
+    a resolved case (``{"kind": "cosine", "throats": N}`` or a table with its Hermite slopes,
+    docs/CASE_FORMAT.md "The resolved case as JSON") the wall the solvers used, evaluated by
+    ``fenicsx_fluid.case.Channel`` (numpy only)."""
 
-    def __init__(self, hs, h0, length):
+    def __init__(self, hs, h0, length, profile=None):
         if not (hs > 0 and 0 < h0 <= hs and length > 0):
             raise ResultsError(f"channel hs={hs}, h0={h0}, length={length}: expected "
                                "hs > 0, 0 < h0 <= hs, length > 0")
         self.hs, self.h0, self.length = float(hs), float(h0), float(length)
+        self.wall = None
+        self.throats = 1
+        if profile is not None and profile != {"kind": "cosine", "throats": 1}:
+            sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fenicsx-fluid"))
+            from fenicsx_fluid.case import CaseError, Channel as Wall, _profile
+            try:
+                self.wall = Wall(self.hs, self.h0, self.length,
+                                 _profile(profile, "settings", "channel.profile."))
+            except CaseError as e:
+                raise ResultsError(str(e)) from None
+            self.throats = self.wall.profile.throats if profile["kind"] == "cosine" else 1
+
+    @property
+    def period(self):
+        """One pore: ``L/throats`` for the cosine, ``L`` for a table."""
+        return self.length / self.throats
 
     def half_height(self, x):
+        if self.wall is not None:
+            return self.wall.height(x)
         beta = self.h0 / self.hs
         x = np.asarray(x, dtype=float)
         return 0.5 * self.hs * ((1 + beta) + (1 - beta) * np.cos(2 * math.pi * x / self.length))
@@ -48,7 +71,7 @@ class Channel:
 
 def _channel_from_table(table, source):
     try:
-        return Channel(table["hs"], table["h0"], table["length"])
+        return Channel(table["hs"], table["h0"], table["length"], table.get("profile"))
     except KeyError as e:
         raise ResultsError(f"{source}: the channel has no key {e}") from None
 

@@ -234,7 +234,8 @@ def test_cross_check_of_the_wall_profile_ci_cases(capsule_bin, private_tmp, tmp_
     assert run.returncode == 0, run.stdout + run.stderr
     report = json.loads((out / "cross_check.json").read_text())
     got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
-    assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
+    assert got["single-phase ΔP"] <= 1e-12, got
+    assert got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6, got
     assert report["passed"]
     for which in ("rust", "fenicsx"):
         profile = read_summary(out / which)["settings"]["channel"]["profile"]
