@@ -3,8 +3,8 @@
 //! series cost N times one throat.
 
 use capsule::fluids::rust_fem::RustFem;
-use capsule_coupling::fluid::FluidSolver;
 use capsule_case::case::Case;
+use capsule_coupling::fluid::FluidSolver;
 use std::path::PathBuf;
 
 const L: f64 = 4.5e-3;
@@ -44,7 +44,10 @@ fn the_cosine_as_a_file_gives_the_same_single_phase_pressure() {
     std::fs::write(d.join("cosine.csv"), s).unwrap();
     let table = case("profile_file = \"cosine.csv\"", nx, &d);
     let (a, b) = (single_phase(&cosine), single_phase(&table));
-    assert!(((b - a) / a).abs() < 1e-12, "cosine {a} Pa, as a file {b} Pa");
+    assert!(
+        ((b - a) / a).abs() < 1e-12,
+        "cosine {a} Pa, as a file {b} Pa"
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -52,7 +55,11 @@ fn the_cosine_as_a_file_gives_the_same_single_phase_pressure() {
 fn two_throats_in_series_cost_twice_one_throat() {
     let d = dir("throats");
     let one = case(SEED, 48, &d);
-    let two = case("hs = 0.5e-3\nh0 = 0.215e-3\nlength = 9.0e-3\nthroats = 2", 96, &d);
+    let two = case(
+        "hs = 0.5e-3\nh0 = 0.215e-3\nlength = 9.0e-3\nthroats = 2",
+        96,
+        &d,
+    );
     let (p1, p2) = (single_phase(&one), single_phase(&two));
     let lub = |c: &Case| {
         c.channel

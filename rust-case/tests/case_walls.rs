@@ -232,3 +232,30 @@ fn the_cosine_needs_its_three_keys_even_with_throats() {
         "{msg}"
     );
 }
+
+#[test]
+fn check_warns_of_a_wall_the_mesh_does_not_resolve() {
+    use capsule_case::case::resolved::Resolved;
+    let warnings = |edits: &[(&str, Option<&str>)]| Resolved::new(&parse(edits).unwrap()).warnings;
+    let three = cosine_edits(&[
+        ("channel.throats", Some("3")),
+        ("channel.length", Some("1.35e-2")),
+    ]);
+    // BASE has nx = 24: 8 cells a period, and 24 is a multiple of 3.
+    let w = warnings(&three);
+    assert!(w.iter().any(|m| m.contains("8 cells a period")), "{w:?}");
+    assert!(!w.iter().any(|m| m.contains("not a multiple")), "{w:?}");
+    let mut odd = three.clone();
+    odd.push(("mesh.nx", Some("49")));
+    let w = warnings(&odd);
+    assert!(
+        w.iter()
+            .any(|m| m.contains("not a multiple") && m.contains("use 48 or 51")),
+        "{w:?}"
+    );
+    let mut fine = three;
+    fine.push(("mesh.nx", Some("48")));
+    assert!(!warnings(&fine)
+        .iter()
+        .any(|m| m.contains("channel.throats")));
+}

@@ -9,9 +9,10 @@
 //! or deriving anything itself.
 
 use super::{
-    distance_to_wall, show, significant, Case, CouplingScheme, Discretisation, Inertia,
+    approx, distance_to_wall, show, significant, Case, CouplingScheme, Discretisation, Inertia,
     MembraneLaw, Sampling,
 };
+use crate::channel::Profile;
 use serde::Serialize;
 
 /// The version of the JSON layout of [`Resolved`]: bumped whenever a key is added, removed,
@@ -85,7 +86,7 @@ impl<'a> Resolved<'a> {
         let mesh = case.quad_mesh();
         let (dx_min, dx_max) = mesh.cell_size_range();
         let (inertia, inertia_reason) = case.resolved_inertia();
-        let mut warnings = Vec::new();
+        let mut warnings = wall_warnings(case);
         let capsule = case.capsule.as_ref().map(|c| {
             let (lo, hi) = case.explicit_stability_dt();
             let dt = case.time.dt;
@@ -191,6 +192,51 @@ impl<'a> Resolved<'a> {
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("a resolved case serialises")
     }
+}
+
+/// What the mesh makes of the wall: a period of the cosine on fewer than 16 cells, or pores
+/// meshed differently (`nx` not a multiple of `throats`); a table whose rows are closer than
+/// the cells are wide is only sampled at the columns by the mesh.
+fn wall_warnings(case: &Case) -> Vec<String> {
+    let nx = case.mesh.nx;
+    let mut out = Vec::new();
+    match &case.channel.profile {
+        Profile::Cosine { throats } if *throats > 1 => {
+            let per = nx as f64 / *throats as f64;
+            if per < 16.0 {
+                out.push(format!(
+                    "mesh.nx = {nx} gives {} cells a period of the wall ({throats} throats): \
+                     the cosine is poorly resolved (16 or more advised)",
+                    approx(per)
+                ));
+            }
+            if nx % throats != 0 {
+                out.push(format!(
+                    "mesh.nx = {nx} is not a multiple of channel.throats = {throats}: the pores \
+                     are meshed differently (use {} or {})",
+                    nx / throats * throats,
+                    (nx / throats + 1) * throats
+                ));
+            }
+        }
+        Profile::Table(t) => {
+            let dx = case.channel.length / nx as f64;
+            let finest =
+                t.x.windows(2)
+                    .map(|w| w[1] - w[0])
+                    .fold(f64::INFINITY, f64::min);
+            if finest < 0.5 * dx {
+                out.push(format!(
+                    "the wall file's rows are as close as {} m, the cells {} m wide: the mesh \
+                     follows the wall only at its columns (chords between them)",
+                    show(finest),
+                    show(dx)
+                ));
+            }
+        }
+        Profile::Cosine { .. } => {}
+    }
+    out
 }
 
 /// The resolved case as a fluid is configured with it (protocol/README.md
