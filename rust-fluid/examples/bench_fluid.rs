@@ -10,7 +10,7 @@
 //! - point spreading + sampling of 238 points, and trial steps: `unsteady` (factor cached),
 //!   `full` first trial of a step (assembly + LU + solve) and further trials (one solve).
 //!
-//! `cargo run --release -p capsule-fluid --example bench_fluid`
+//! `cargo run --release -p capsule-fluid --example bench_fluid [-- NX NY]` (default 243 27)
 
 use capsule_case::case::{Inertia, MeshSpec, Sampling, Spreading, TimeScheme, ViscousForm};
 use capsule_case::mesh::QuadMesh;
@@ -52,8 +52,17 @@ fn settings(pressure: PressureSpace, inertia: Inertia) -> FluidSettings {
 
 fn main() {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
-    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 243, ny: 27 });
-    println!("27×243 seed mesh, dt = 1e-3, medians of 5 (one core)");
+    // `bench_fluid [NX NY]`: the paper's 243×27 by default.
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("NX NY: two cell counts"))
+        .collect();
+    let (nx, ny) = match args[..] {
+        [nx, ny] => (nx, ny),
+        _ => (243, 27),
+    };
+    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx, ny });
+    println!("{nx}×{ny} seed mesh, dt = 1e-3, medians of 5 (one core)");
     // 238 points on a half circle (radius 0.35045 mm at x = 0.75 mm).
     let pts: Vec<[f64; 2]> = (0..238)
         .map(|k| {

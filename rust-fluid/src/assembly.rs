@@ -308,8 +308,18 @@ impl Assembler {
     /// `∫̂ p̃ dŷ` over the inlet facets (x = 0, ξ = 0 of the first column), 4 Gauss points
     /// per facet; the pressure part of `x` only.
     pub fn inlet_pressure_integral(&self, x: &[f64]) -> f64 {
+        self.inlet_pressure_weights()
+            .iter()
+            .map(|&(dof, w)| w * x[dof])
+            .sum()
+    }
+
+    /// The inlet pressure integral `∫_inlet p dy` as weights of the pressure unknowns it
+    /// touches (`(dof, weight)`, each dof once): Gauss quadrature on the inlet edges of the
+    /// first column of cells.
+    pub fn inlet_pressure_weights(&self) -> Vec<(usize, f64)> {
         let nx = self.dofs.nx;
-        let mut s = 0.0;
+        let mut out: Vec<(usize, f64)> = Vec::new();
         for j in 0..self.dofs.ny {
             let c = j * nx;
             let (p, np) = self.dofs.cell_pressure(c);
@@ -321,13 +331,16 @@ impl Assembler {
                 .zip(&crate::quadrature::GAUSS_WEIGHTS)
             {
                 let psi = self.dofs.pressure_basis(0.0, eta);
-                let pq: f64 = (0..np)
-                    .map(|k| psi[k] * x[self.dofs.pressure_dof(p[k])])
-                    .sum();
-                s += w * ds * pq;
+                for k in 0..np {
+                    let dof = self.dofs.pressure_dof(p[k]);
+                    match out.iter_mut().find(|(d, _)| *d == dof) {
+                        Some((_, v)) => *v += w * ds * psi[k],
+                        None => out.push((dof, w * ds * psi[k])),
+                    }
+                }
             }
         }
-        s
+        out
     }
 }
 

@@ -1,7 +1,8 @@
 //! Sparse direct solvers (faer 0.24) for the constrained saddle-point systems.
 //!
 //! - Symmetric indefinite systems (Stokes, unsteady Stokes): sparse
-//!   `LDLᵀ` in the saddle-point order of [`crate::ordering`] (AMD on the velocities, each
+//!   `LDLᵀ` (simplicial below [`SIMPLICIAL_BELOW`] factor entries, supernodal above) in the
+//!   saddle-point order of [`crate::ordering`] (AMD on the velocities, each
 //!   pressure after its cells' velocities) with signed dynamic regularisation (+1 expected on velocity and
 //!   constrained rows, −1 on pressure rows; pivots that are tiny or of the wrong sign become
 //!   `±δ`, δ = 1e-14, docs/PHYSICS.md §9). The symbolic factorisation depends only on the pattern and
@@ -27,6 +28,7 @@ use faer::sparse::linalg::cholesky::{
     SymmetricOrdering,
 };
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::Arc;
 
@@ -35,6 +37,14 @@ pub const LDLT_DELTA: f64 = 1e-14;
 
 /// Default bound on the relative residual of a solve.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-9;
+
+/// Factors with fewer entries than this (as the supernodal factorisation would store them)
+/// are factorised simplicially: its back-solve is faster there, its numeric factorisation
+/// slower. Measured on the paper's 243×27 Q2–P1disc operator (5.7 M entries): back-solve
+/// 15–20 ms simplicial against 24–27 ms supernodal, numeric 0.50–0.58 s against 0.20–0.23 s;
+/// on 486×54 (31.5 M) the simplicial numeric factorisation is several times slower and a short
+/// run 40 % slower (docs/BENCHMARKS.md, "2026-12-18: simplicial LDLᵀ").
+pub const SIMPLICIAL_BELOW: usize = 12_000_000;
 
 /// Solves of a factorisation whose residual is always checked.
 pub const CHECKED_SOLVES: usize = 3;
@@ -53,6 +63,16 @@ impl Symbolic {
     /// Symbolic `LDLᵀ` of a symmetric pattern, with the elimination order `order`
     /// (`order[k]` eliminated k-th; see [`crate::ordering`]) or plain AMD when `None`.
     pub fn ldlt(matrix: &CscMatrix, order: Option<&[usize]>) -> Result<Self, FluidError> {
+        Self::ldlt_simplicial_below(matrix, order, SIMPLICIAL_BELOW)
+    }
+
+    /// [`Symbolic::ldlt`] with the simplicial/supernodal switch at `simplicial_below`
+    /// entries (`0`: always supernodal, `usize::MAX`: always simplicial).
+    pub fn ldlt_simplicial_below(
+        matrix: &CscMatrix,
+        order: Option<&[usize]>,
+        simplicial_below: usize,
+    ) -> Result<Self, FluidError> {
         let inverse = order.map(|o| {
             let mut inv = vec![0usize; o.len()];
             for (k, &d) in o.iter().enumerate() {
@@ -66,13 +86,22 @@ impl Symbolic {
             }
             _ => SymmetricOrdering::Amd,
         };
-        let sym = factorize_symbolic_cholesky(
-            matrix.as_faer().symbolic(),
-            Side::Lower,
-            ordering,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(|e| FluidError::Factorisation(format!("symbolic LDLᵀ: {e:?}")))?;
+        let symbolic = |threshold| {
+            factorize_symbolic_cholesky(
+                matrix.as_faer().symbolic(),
+                Side::Lower,
+                ordering,
+                CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: threshold,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| FluidError::Factorisation(format!("symbolic LDLᵀ: {e:?}")))
+        };
+        let mut sym = symbolic(SupernodalThreshold::AUTO)?;
+        if sym.len_val() < simplicial_below {
+            sym = symbolic(SupernodalThreshold::FORCE_SIMPLICIAL)?;
+        }
         Ok(Symbolic::Ldlt(Arc::new(sym)))
     }
 

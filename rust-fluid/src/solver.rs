@@ -144,6 +144,11 @@ pub struct ChannelFlow {
     pub(crate) committed: State,
     pub(crate) trial: Option<Vec<f64>>,
     pub(crate) trial_dt: f64,
+    /// The last trial's gauge load (`gauge_load`), applied to its pressure at commit.
+    pub(crate) trial_gauge: Option<Vec<f64>>,
+    /// `(ρ/Δt)·M·h` of the committed history, keyed by `(Δt, generation)` like
+    /// `step_operator`: the same for every trial of a step.
+    pub(crate) history_load: Option<((u64, u64), Vec<f64>)>,
     /// The steady single-phase solution once computed.
     steady: Option<Vec<f64>>,
 }
@@ -198,6 +203,8 @@ impl ChannelFlow {
             },
             trial: None,
             trial_dt: 0.0,
+            trial_gauge: None,
+            history_load: None,
             steady: None,
         })
     }
@@ -353,8 +360,23 @@ impl ChannelFlow {
         forces: &[[f64; 2]],
         u: &mut [f64],
     ) -> Result<(), FluidError> {
+        if let Some(d) = self.gauge_load(set, points, forces)? {
+            self.apply_gauge(&d, u)?;
+        }
+        Ok(())
+    }
+
+    /// The load difference `d = (Wᵀ − Sᵀ)F` whose pressure the adjoint stream-function
+    /// spreading leaves out (`None` under another spreading or without points); builds the
+    /// gauge on first use.
+    pub(crate) fn gauge_load(
+        &mut self,
+        set: &PointSet,
+        points: &[[f64; 2]],
+        forces: &[[f64; 2]],
+    ) -> Result<Option<Vec<f64>>, FluidError> {
         if !self.transfer.spreads_through_the_stream_function() || points.is_empty() {
-            return Ok(());
+            return Ok(None);
         }
         if self.gauge.is_none() {
             let k = self.symmetric_operator(0.0)?;
@@ -371,17 +393,32 @@ impl ChannelFlow {
                 &self.cache[k].1.matrix,
                 self.dofs(),
                 &weights,
+                &self.assembler.inlet_pressure_weights(),
             )?;
             self.gauge = Some(gauge);
         }
         let scale = 1.0 / self.settings.viscosity;
-        let d = self
-            .transfer
-            .spreading_difference(self.dofs(), set, points, forces, scale);
-        let gauge = self.gauge.as_ref().expect("built above");
-        let g = gauge.correction(&d)?;
+        Ok(Some(self.transfer.spreading_difference(
+            self.dofs(),
+            set,
+            points,
+            forces,
+            scale,
+        )))
+    }
+
+    /// Add the gauge pressure of the load difference `d` to `u` (one solve).
+    pub(crate) fn apply_gauge(&self, d: &[f64], u: &mut [f64]) -> Result<(), FluidError> {
+        let gauge = self.gauge.as_ref().expect("gauge_load built it");
+        let g = gauge.correction(d)?;
         gauge.apply(&g, u);
         Ok(())
+    }
+
+    /// The inlet pressure (Pa) the gauge correction of `d` would add (no solve).
+    pub(crate) fn gauge_inlet_pressure(&self, d: &[f64]) -> f64 {
+        let gauge = self.gauge.as_ref().expect("gauge_load built it");
+        self.settings.viscosity / self.mesh.channel.hs * gauge.inlet_functional(d)
     }
 
     /// Newton's method for `K u + c(u·∇u, v) = b`: each iteration solves

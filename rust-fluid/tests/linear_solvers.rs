@@ -36,14 +36,17 @@ fn p1disc_ldlt_is_accurate_without_refinement_in_the_saddle_point_order() {
             };
             let op = a.assemble_operator(&spec, &f.constraints, &pattern);
             let order = saddle_point_order(a, &f.constraints).unwrap();
-            let sym = Symbolic::ldlt(&op.matrix, Some(&order)).unwrap();
-            let fact = Factorised::new(op.matrix, &sym, &signs).unwrap();
-            let b: Vec<f64> = (0..n).map(|k| ((k * 7919) % 1000) as f64 * 1e-3).collect();
-            let (_, r) = fact.solve_unrefined(&b);
-            assert!(
-                r < 1e-11,
-                "{space:?} {viscous:?} mass {mass}: residual {r:e}"
-            );
+            // Both factorisations of `linear::SIMPLICIAL_BELOW`: supernodal, simplicial.
+            for below in [0, usize::MAX] {
+                let sym = Symbolic::ldlt_simplicial_below(&op.matrix, Some(&order), below).unwrap();
+                let fact = Factorised::new(op.matrix.clone(), &sym, &signs).unwrap();
+                let b: Vec<f64> = (0..n).map(|k| ((k * 7919) % 1000) as f64 * 1e-3).collect();
+                let (_, r) = fact.solve_unrefined(&b);
+                assert!(
+                    r < 1e-11,
+                    "{space:?} {viscous:?} mass {mass}, simplicial below {below}: residual {r:e}"
+                );
+            }
         }
     }
 }

@@ -210,7 +210,7 @@ fn wall_warnings(case: &Case) -> Vec<String> {
                     approx(per)
                 ));
             }
-            if nx % throats != 0 {
+            if !nx.is_multiple_of(*throats) {
                 out.push(format!(
                     "mesh.nx = {nx} is not a multiple of channel.throats = {throats}: the pores \
                      are meshed differently (use {} or {})",

@@ -55,6 +55,7 @@ impl ChannelFlow {
         };
         self.generation += 1;
         self.trial = None;
+        self.trial_gauge = None;
     }
 
     /// The steady single-phase flow as the committed initial state.
@@ -72,6 +73,7 @@ impl ChannelFlow {
         };
         self.generation += 1;
         self.trial = None;
+        self.trial_gauge = None;
         Ok(())
     }
 
@@ -116,15 +118,22 @@ impl ChannelFlow {
             } else {
                 (1.0, un[..nvel].to_vec(), un.clone())
             };
-            let nv = self.dofs().velocity_nodes;
-            let mut mh = vec![0.0; nv];
-            for d in 0..2 {
-                self.mass_matrix()
-                    .matvec(&history[d * nv..(d + 1) * nv], &mut mh);
-                for (k, v) in mh.iter().enumerate() {
-                    b[d * nv + k] += m * v;
+            // (ρ/Δt)·M·h is the same for every trial of a step: computed once.
+            let key = (dt.to_bits(), self.generation);
+            if !matches!(&self.history_load, Some((k, _)) if *k == key) {
+                let nv = self.dofs().velocity_nodes;
+                let mut load = vec![0.0; nvel];
+                for d in 0..2 {
+                    self.mass_matrix().matvec(
+                        &history[d * nv..(d + 1) * nv],
+                        &mut load[d * nv..(d + 1) * nv],
+                    );
                 }
+                load.iter_mut().for_each(|v| *v *= m);
+                self.history_load = Some((key, load));
             }
+            let (_, load) = self.history_load.as_ref().expect("computed above");
+            b.iter_mut().zip(load).for_each(|(bk, lk)| *bk += lk);
             if inertia == Inertia::Full {
                 self.semi_implicit_operator(dt, a0 * m, &extrap)?;
                 let (_, f, lift) = self.step_operator.as_ref().expect("built above");
@@ -135,14 +144,17 @@ impl ChannelFlow {
                 self.solve_cached(k, b)?
             }
         };
-        let mut u = u;
-        self.correct_pressure(&set, points, forces, &mut u)?;
+        // The gauge pressure of the trial enters its inlet pressure through the gauge's
+        // functional; the field is corrected once, at commit (`transfer::gauge`).
+        let gauge = self.gauge_load(&set, points, forces)?;
+        let gauge_inlet = gauge.as_ref().map_or(0.0, |d| self.gauge_inlet_pressure(d));
         let out = StepOutput {
             velocities: self.transfer.sample(self.dofs(), &set, points, &u),
-            inlet_pressure: self.inlet_pressure_of(&u),
+            inlet_pressure: self.inlet_pressure_of(&u) + gauge_inlet,
         };
         self.trial = Some(u);
         self.trial_dt = dt;
+        self.trial_gauge = gauge;
         Ok(out)
     }
 
@@ -181,7 +193,15 @@ impl ChannelFlow {
 
     /// Accept the last trial as `uⁿ⁺¹`.
     pub fn commit(&mut self) -> Result<(), FluidError> {
-        let u = self.trial.take().ok_or(FluidError::NoTrial("commit"))?;
+        let mut u = self.trial.take().ok_or(FluidError::NoTrial("commit"))?;
+        if let Some(d) = self.trial_gauge.take() {
+            if let Err(e) = self.apply_gauge(&d, &mut u) {
+                // Nothing committed: the trial stays as it was, to commit or rewind.
+                self.trial = Some(u);
+                self.trial_gauge = Some(d);
+                return Err(e);
+            }
+        }
         self.generation += 1;
         let old = std::mem::replace(&mut self.committed.u, u);
         self.committed.u_prev = Some(old);
@@ -194,6 +214,7 @@ impl ChannelFlow {
     /// Drop the last trial (the committed state is unchanged).
     pub fn rewind(&mut self) {
         self.trial = None;
+        self.trial_gauge = None;
     }
 
     /// The committed inlet pressure (Pa).
@@ -222,6 +243,72 @@ impl ChannelFlow {
         self.committed = c.state.clone();
         self.generation += 1;
         self.trial = None;
+        self.trial_gauge = None;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
+    use capsule_case::case::{Inertia, MeshSpec, Sampling, Spreading, TimeScheme, ViscousForm};
+    use capsule_case::mesh::QuadMesh;
+    use capsule_case::Channel;
+
+    /// Under the adjoint stream-function spreading a trial's inlet pressure includes the
+    /// gauge pressure through the gauge's functional (no solve), and the committed field is
+    /// corrected at commit: the committed field's inlet pressure, integrated on the field,
+    /// must equal what the trial reported — and differ from the trial's uncorrected field's.
+    #[test]
+    fn the_trial_inlet_pressure_is_that_of_the_field_corrected_at_commit() {
+        let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+        let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 40, ny: 6 });
+        let settings = FluidSettings {
+            density: 1000.0,
+            viscosity: 1e-3,
+            pressure: PressureSpace::P1Disc,
+            viscous_form: ViscousForm::Gradient,
+            inertia: Inertia::Unsteady,
+            time_scheme: TimeScheme::Bdf2,
+            mean_velocity: 1e-3,
+            newton: NewtonSettings::default(),
+            sampling: Sampling::StreamFunction,
+            spreading: Spreading::Adjoint,
+        };
+        let mut f = ChannelFlow::new(&mesh, settings).unwrap();
+        f.set_initial_rest();
+        // A ring of points with forces pointing outwards (a pre-stressed capsule's are
+        // inwards): a pressure load the stream-function spreading alone leaves out.
+        let n = 60;
+        let (xc, a) = (1.2e-3, 0.15e-3);
+        let pts: Vec<[f64; 2]> = (0..n)
+            .map(|k| {
+                let th = std::f64::consts::PI * (k as f64 + 0.5) / n as f64;
+                [xc + a * th.cos(), a * th.sin()]
+            })
+            .collect();
+        let forces: Vec<[f64; 2]> = pts
+            .iter()
+            .map(|p| [1e-7 * (p[0] - xc) / a, 1e-7 * p[1] / a])
+            .collect();
+        for step in 0..3 {
+            let out = f.trial_step(1e-3, &pts, &forces).unwrap();
+            let uncorrected = f.inlet_pressure_of(f.trial.as_ref().unwrap());
+            f.commit().unwrap();
+            let committed = f.inlet_pressure_of(&f.state().u);
+            assert_eq!(committed, f.inlet_pressure());
+            assert!(
+                (out.inlet_pressure - committed).abs() <= 1e-12 * committed.abs(),
+                "step {step}: trial {} Pa, committed field {committed} Pa",
+                out.inlet_pressure
+            );
+            // The gauge's share is a small part of the start-up pressure, but far above the
+            // tolerance of the equality above (measured: 3.8e-8 Pa at step 0 of ~7 Pa).
+            let share = (out.inlet_pressure - uncorrected).abs();
+            assert!(
+                share > 1e3 * 1e-12 * committed.abs(),
+                "step {step}: the gauge's share {share} Pa is too small to test"
+            );
+        }
     }
 }
