@@ -154,7 +154,8 @@ class FluidSolver:
         self._x_mm = np.empty((0, 2))
         self._pressure_gauge = None
         self._gauge_inlet = None  # ℓᵀ N⁻¹ of the inlet pressure (PressureGauge.functional)
-        self._trial_gauge_load = None  # the last trial's gauge load, solved at commit
+        self._trial_gauge_load = None  # the last trial's gauge load
+        self._pending_gauge_load = None  # the committed step's, not yet added to w_n
         self._build_bcs()
         self._build_step_forms()
         self.dx = ufl.Measure(
@@ -432,22 +433,31 @@ class FluidSolver:
         return self._gauge_inlet(load) / self.cm.column_height[0] / UNITS.pressure
 
     def commit(self):
-        """Accept the last trial as ``uⁿ⁺¹`` (its pressure gauge is solved and added here: a
-        failure leaves the committed state as it was)."""
+        """Accept the last trial as ``uⁿ⁺¹``. Its pressure gauge is not solved here: no step
+        reads the committed pressure, so the gauge is added to ``w_n`` only when something
+        reads it (:meth:`committed`: the fields, a checkpoint), once. The pressure of
+        ``w_nm1`` may lack its gauge; it is never read."""
         if self._trial_dt is None:
             raise FluidSolveError("commit() without a trial solve_step()")
-        if self._trial_gauge_load is not None:
-            g = self._gauge().solve(self._trial_gauge_load)
-            self.w.vector.axpy(1.0, g)
-            self.w.x.scatter_forward()
-            self._trial_gauge_load = None
         self.w_nm1.x.array[:] = self.w_n.x.array
         self.w_n.x.array[:] = self.w.x.array
+        self._pending_gauge_load = self._trial_gauge_load
+        self._trial_gauge_load = None
         self._generation += 1
         self.last_dt = self._trial_dt
         self.t += self._trial_dt
         self.committed_steps += 1
         self._trial_dt = None
+
+    def committed(self):
+        """The committed state ``w_n`` with its pressure complete (the committed step's gauge
+        solved and added now, if it was not yet)."""
+        if self._pending_gauge_load is not None:
+            g = self._gauge().solve(self._pending_gauge_load)
+            self.w_n.vector.axpy(1.0, g)
+            self.w_n.x.scatter_forward()
+            self._pending_gauge_load = None
+        return self.w_n
 
     def rewind(self):
         """Drop the last trial (the committed state is unchanged)."""
@@ -473,6 +483,7 @@ class FluidSolver:
         self.w_nm1.x.array[:] = self.w_n.x.array
         self.w.x.array[:] = self.w_n.x.array
         self._generation += 1
+        self._pending_gauge_load = None
         self.committed_steps, self.t, self.last_dt, self._trial_dt = 0, 0.0, None, None
 
     def steady_state(self):
@@ -530,14 +541,14 @@ class FluidSolver:
 
         if self._writer is None or self._writer.out_dir != Path(out_dir):
             self._writer = FieldWriter(self, Path(out_dir), self._restored_at)
-        self._writer.write(self.w_n, step, t)
+        self._writer.write(self.committed(), step, t)
 
     def state(self) -> dict:
         """The committed state as numpy arrays (owned DOFs of this rank; restorable with
         :meth:`set_state` on the same mesh, discretisation and number of ranks)."""
         n = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
         return {
-            "w_n": self.w_n.x.array[:n].copy(),
+            "w_n": self.committed().x.array[:n].copy(),
             "w_nm1": self.w_nm1.x.array[:n].copy(),
             "committed_steps": np.array(self.committed_steps),
             "t": np.array(self.t),
@@ -580,6 +591,7 @@ class FluidSolver:
         self.t = t
         self.last_dt = None if np.isnan(dt) else dt
         self._trial_dt, self._matrix_key = None, None
+        self._pending_gauge_load = None
         self._generation += 1
 
     def name(self) -> str:

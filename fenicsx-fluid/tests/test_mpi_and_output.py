@@ -70,7 +70,7 @@ def test_fields_are_written_in_si(make_mesh, resolved, tmp_path):
     ys = points[inlet, 1]
     order = np.argsort(ys)
     mean = np.trapz(p[inlet][order], ys[order]) / 0.5e-3
-    assert abs(mean / s.inlet_pressure(s.w_n) - 1) < 0.05
+    assert abs(mean / s.inlet_pressure(s.committed()) - 1) < 0.05
 
 
 def test_a_restored_run_writes_a_new_series_and_keeps_the_old_one(make_mesh, resolved,

@@ -113,10 +113,11 @@ def test_pre_stressed_capsule_at_rest_has_the_laplace_jump(make_mesh, resolved, 
     s.initialise()
     x, f = pre_stressed_half_ring(CX, A, T0H, N)
     u, p_in = s.solve_step(1e-3, x, f)
-    s.commit()  # the gauge is added to the pressure of the committed state
+    s.commit()
     laplace = T0H / A
-    # mean pressure over the inner disc of radius a/2 (area-weighted), and outside at the inlet
-    p = s.w_n.sub(1)
+    # mean pressure over the inner disc of radius a/2 (area-weighted), and outside at the inlet;
+    # committed() adds the step's gauge to the committed pressure
+    p = s.committed().sub(1)
     msh = s.cm.msh
     import ufl
 
@@ -134,8 +135,9 @@ def test_pre_stressed_capsule_at_rest_has_the_laplace_jump(make_mesh, resolved, 
 def test_a_trials_inlet_pressure_is_the_committed_fields_with_the_gauge_solved_once(make_mesh,
                                                                                    resolved):
     """The stream-function/adjoint pair: a trial reports the inlet pressure of ``p_S + g``
-    through the gauge's functional (no solve); the commit solves ``g`` and adds it. The two
-    must agree, and the gauge must matter (else the test proves nothing)."""
+    through the gauge's functional (no solve); ``g`` is solved and added to the committed
+    state when it is read (``committed()``), once. The two must agree, and the gauge must
+    matter (else the test proves nothing)."""
     s = make_solver(make_mesh, resolved, "q2-p1disc", rest=False,
                     coupling={"sampling": "stream-function", "spreading": "adjoint"})
     s.initialise()
@@ -146,7 +148,11 @@ def test_a_trials_inlet_pressure_is_the_committed_fields_with_the_gauge_solved_o
     u, p_trial = s.solve_step(1e-3, x, f)
     without_gauge = s.w.x.array.copy()
     s.commit()
-    p_committed = s.inlet_pressure(s.w_n)
+    assert np.array_equal(s.w_n.x.array, without_gauge)  # nothing solved at commit
+    p_committed = s.inlet_pressure(s.committed())
+    once = s.w_n.x.array.copy()
+    s.committed()
+    assert np.array_equal(s.w_n.x.array, once)  # added once: a second read changes nothing
     # the gauge: the pressure of the membrane's normal load, of the order of T0·h/a
     g = np.abs(s.w_n.x.array - without_gauge).max() / UNITS.pressure
     print(f"trial {p_trial:.12e}, committed {p_committed:.12e}, max|g| {g:.3e} Pa")
