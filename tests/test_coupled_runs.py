@@ -213,7 +213,7 @@ def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_
     assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
     assert report["passed"]
     for which in ("rust", "fenicsx"):
-        settings = read_summary(out / which)["settings"]["capsule"]
+        settings = read_summary(out / which)["settings"]["capsules"][0]
         assert (settings["law"], settings["bending_modulus"] > 0) == {
             "law_neo_hookean": ("neo-hookean", False), "law_skalak": ("skalak", False),
             "bending": ("hookean", True)}[name]

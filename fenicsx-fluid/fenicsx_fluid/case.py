@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -24,7 +25,7 @@ from typing import Optional
 
 #: The schema version of the resolved case JSON this module reads (Rust:
 #: ``capsule_case::case::resolved::SCHEMA_VERSION``).
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 
 class CaseError(ValueError):
@@ -97,12 +98,24 @@ class Capsule:
     line_stiffness: float
     points: int
     centre_x: float
+    #: 0: on the axis (a half ring in the half domain), the only value schema 3 has.
+    centre_y: float
     area_correction: bool
     #: The membrane's tension law (``hookean``, ``neo-hookean``, ``skalak``), Skalak's ``C``
     #: and the bending modulus (N·m): the membrane's (Rust's) business, carried for the record.
     law: str
     skalak_c: float
     bending_modulus: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    """The repulsion between membranes and the wall (docs/PHYSICS.md §10): the membrane's
+    (Rust's) business, carried for the record."""
+
+    model: str
+    range: float
+    strength: float
 
 
 @dataclass(frozen=True)
@@ -146,6 +159,7 @@ class CapsuleDerived:
     point_spacing_m: float
     wall_clearance_m: float
     inlet_clearance_m: float
+    capsule_clearance_m: Optional[float]
     explicit_stability_dt_s: tuple
     dt_against_explicit_estimate: str
 
@@ -163,7 +177,8 @@ class Derived:
     #: The inertia the solvers use (``auto`` resolved by Rust's rule).
     inertia: str
     inertia_reason: str
-    capsule: Optional[CapsuleDerived]
+    #: One per capsule, in the order of ``Case.capsules``.
+    capsules: tuple
 
 
 @dataclass(frozen=True)
@@ -175,7 +190,10 @@ class Case:
     mesh: Mesh
     fluid: Fluid
     flow: Flow
-    capsule: Optional[Capsule]
+    #: The capsules (each a half ring on the axis), in the case file's order; empty for a
+    #: single-phase case. The fluid sees only their points, concatenated.
+    capsules: tuple
+    contact: Optional[Contact]
     time: Time
     coupling: Coupling
     output: Output
@@ -183,6 +201,11 @@ class Case:
     warnings: tuple
     #: The JSON text the records were read from (what a server is configured with).
     text: str = ""
+
+    @property
+    def points(self) -> int:
+        """The membrane points of all the capsules (what every step sends)."""
+        return sum(c.points for c in self.capsules)
 
     @property
     def inertia(self) -> str:
@@ -200,9 +223,11 @@ class Case:
         return self.coupling.spreading
 
 
-_NESTED = {"channel": Channel, "mesh": Mesh, "fluid": Fluid, "flow": Flow, "capsule": Capsule,
+_NESTED = {"channel": Channel, "mesh": Mesh, "fluid": Fluid, "flow": Flow, "contact": Contact,
            "time": Time, "coupling": Coupling, "output": Output, "derived": Derived}
-_OPTIONAL = {("", "capsule"), ("derived", "capsule")}
+_OPTIONAL = {("", "contact"), ("derived.capsules", "capsule_clearance_m")}
+#: Lists of records: (table, key) → the record of each element.
+_LISTS = {("", "capsules"): Capsule, ("derived", "capsules"): CapsuleDerived}
 
 
 def _value(where, key, kind, v):
@@ -251,11 +276,16 @@ def _record(cls, data, where, prefix=""):
             raise CaseError(f"{where}: missing key `{key}`")
         v = data[f.name]
         table = prefix.rstrip(".")
-        if (table, f.name) in _OPTIONAL and v is None:
+        general = re.sub(r"\[\d+\]", "", table)
+        if (general, f.name) in _OPTIONAL and v is None:
             values[f.name] = None
-        elif f.name in _NESTED and not (table == "derived" and f.name != "capsule"):
-            sub = CapsuleDerived if (table, f.name) == ("derived", "capsule") else _NESTED[f.name]
-            values[f.name] = _record(sub, v, where, f"{key}.")
+        elif (table, f.name) in _LISTS:
+            if not isinstance(v, list):
+                raise CaseError(f"{where}: `{key}` = {json.dumps(v)[:60]}: expected a list")
+            values[f.name] = tuple(_record(_LISTS[(table, f.name)], e, where, f"{key}[{k}].")
+                                   for k, e in enumerate(v))
+        elif f.name in _NESTED and table != "derived":
+            values[f.name] = _record(_NESTED[f.name], v, where, f"{key}.")
         else:
             kind = f.type.replace("Optional[", "").rstrip("]")
             values[f.name] = _value(where, key, kind, v)

@@ -1,6 +1,6 @@
 """A fake membrane peer (like preCICE's ``fluid-fake``): drives a fluid server through a
 whole short session over the wire protocol (``protocol/README.md``) with no membrane
-mechanics: the capsule is a rigid circle of points (the half membrane, both ends on the axis)
+mechanics: each capsule is a rigid circle of points (the half membrane, both ends on the axis)
 loaded with its pre-stress forces, and it does not move.
 
     /usr/bin/python3 -m fenicsx_fluid.fake_membrane --endpoint EP --case CASE --mesh-dir DIR \\
@@ -28,18 +28,24 @@ from . import protocol
 from .case import load
 
 
-def capsule_points(case, n=None):
-    """Positions (m) and pre-stress forces (N/m) of the half membrane at rest."""
-    c = case.capsule
-    n = n or (c.points if c else 40)
-    radius = c.radius if c else 0.35e-3
-    centre = c.centre_x if c else case.channel.length / 6
-    line_tension = (c.pre_stress * c.thickness) if c else 6.65e-6
+def half_ring(centre, radius, line_tension, n):
+    """Positions (m) and pre-stress forces (N/m) of one half membrane at rest."""
     theta = np.linspace(0.0, np.pi, n)
     normal = np.c_[np.cos(theta), np.sin(theta)]
     magnitude = np.full(n, 2.0 * line_tension * np.sin(0.5 * np.pi / (n - 1)))
     magnitude[[0, -1]] *= 0.5
     return np.c_[centre, 0.0] + radius * normal, -magnitude[:, None] * normal
+
+
+def capsule_points(case, n=None):
+    """Positions (m) and pre-stress forces (N/m) of the half membranes at rest: every capsule
+    of the case (``n`` points each if given), concatenated in the case's order as the Rust
+    side sends them; a default ring for a single-phase case."""
+    if not case.capsules:
+        return half_ring(case.channel.length / 6, 0.35e-3, 6.65e-6, n or 40)
+    rings = [half_ring(c.centre_x, c.radius, c.pre_stress * c.thickness, n or c.points)
+             for c in case.capsules]
+    return np.vstack([x for x, _ in rings]), np.vstack([f for _, f in rings])
 
 
 class Peer:

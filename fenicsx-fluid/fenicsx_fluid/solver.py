@@ -591,8 +591,8 @@ def main(argv=None):
     (``capsule check CASE --json > case.json``) or a case file (resolved by the capsule
     binary, :func:`.case.resolve`). Print (JSON) the steady
     single-phase inlet pressure of the case and, with ``--step``, the inlet pressure and the
-    sampled velocities of one step from it with the pre-stressed capsule of the case's
-    ``[capsule]`` table as the load (a check of parallel runs: every rank count must print the
+    sampled velocities of one step from it with the pre-stressed capsules of the case (every
+    ``[capsule]``/``[[capsule]]`` table, their points concatenated) as the load (a check of parallel runs: every rank count must print the
     same numbers). Exit code 2 on a bad case or mesh."""
     argv = sys.argv[1:] if argv is None else argv
     step = "--step" in argv
@@ -602,7 +602,7 @@ def main(argv=None):
         return 2
     try:
         case = load(args[0])
-        if step and case.capsule is None:
+        if step and not case.capsules:
             raise CaseError(f"{args[0]}: --step needs a [capsule] table")
         solver = FluidSolver(case, args[1])
     except (CaseError, MeshError) as e:
@@ -612,8 +612,10 @@ def main(argv=None):
     if step:
         from .point_sources import pre_stressed_half_ring
 
-        c = case.capsule
-        x, f = pre_stressed_half_ring(c.centre_x, c.radius, c.pre_stress * c.thickness, c.points)
+        rings = [pre_stressed_half_ring(c.centre_x, c.radius, c.pre_stress * c.thickness, c.points)
+                 for c in case.capsules]
+        x = np.vstack([r[0] for r in rings])
+        f = np.vstack([r[1] for r in rings])
         solver.initialise()
         u, p_in = solver.solve_step(case.time.dt, x, f)
         out.update(step_inlet_pressure_pa=p_in, velocities=u.tolist())

@@ -30,10 +30,10 @@ def test_records_hold_the_binary_values(tmp_path, capsule_bin, resolved):
     assert c.name == "c" and c.mesh == records.Mesh(243, 27)
     # every number is the one Rust wrote, bit for bit (V̄ from Re, the capsule's moduli)
     assert c.flow.mean_velocity == data["flow"]["mean_velocity"]
-    assert c.capsule.youngs_modulus == data["capsule"]["youngs_modulus"]
-    assert c.capsule.pre_stress == data["capsule"]["pre_stress"]
+    assert c.capsules[0].youngs_modulus == data["capsules"][0]["youngs_modulus"]
+    assert c.capsules[0].pre_stress == data["capsules"][0]["pre_stress"]
     assert c.derived.lubrication_pressure_pa == data["derived"]["lubrication_pressure_pa"]
-    assert c.derived.capsule.laplace_pressure_pa == data["derived"]["capsule"]["laplace_pressure_pa"]
+    assert c.derived.capsules[0].laplace_pressure_pa == data["derived"]["capsules"][0]["laplace_pressure_pa"]
     assert c.output.snapshots_every == data["output"]["snapshots_every"]
     assert c.text and json.loads(c.text) == data
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -105,10 +105,44 @@ def test_records_carry_the_membrane_law_and_bending(tmp_path, capsule_bin, resol
                              "skalak_c": 0.5, "bending_modulus": 1e-13})
     data = _json(tmp_path, capsule_bin, tables)
     c = resolved(tmp_path / "c.toml")
-    assert (c.capsule.law, c.capsule.skalak_c, c.capsule.bending_modulus) == ("skalak", 0.5, 1e-13)
-    d = c.derived.capsule
+    assert (c.capsules[0].law, c.capsules[0].skalak_c, c.capsules[0].bending_modulus) == ("skalak", 0.5, 1e-13)
+    d = c.derived.capsules[0]
     assert d.small_strain_line_stiffness_n_per_m == \
-        data["derived"]["capsule"]["small_strain_line_stiffness_n_per_m"]
+        data["derived"]["capsules"][0]["small_strain_line_stiffness_n_per_m"]
     # 2 G_s (1 + C) for Skalak
-    assert abs(d.small_strain_line_stiffness_n_per_m / (3.0 * c.capsule.shear_modulus) - 1) < 1e-14
+    assert abs(d.small_strain_line_stiffness_n_per_m / (3.0 * c.capsules[0].shear_modulus) - 1) < 1e-14
     assert d.tangent_line_stiffness_n_per_m > d.small_strain_line_stiffness_n_per_m
+
+
+def test_records_carry_every_capsule_and_the_contact(tmp_path, capsule_bin):
+    """Two ``[[capsule]]`` tables: both capsules, in order, with their derived values and the
+    contact model; the fake membrane sends both rings' points, concatenated in that order."""
+    from fenicsx_fluid.fake_membrane import capsule_points
+
+    path = tmp_path / "two.toml"
+    text = write_case(path, merged()).read_text()
+    ring = 'radius_ratio = 1.0\ncapillary_number = 0.06\npoints = {n}\ncentre_x = {x}\n'
+    text += "[[capsule]]\n" + ring.format(n=30, x=0.75e-3)
+    text += "[[capsule]]\n" + ring.format(n=40, x=1.5e-3)
+    path.write_text(text)
+    import subprocess
+
+    r = subprocess.run([capsule_bin, "check", str(path), "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    c = from_json(r.stdout)
+    assert [k.centre_x for k in c.capsules] == [0.75e-3, 1.5e-3]
+    assert [k.centre_y for k in c.capsules] == [0.0, 0.0]
+    assert c.points == 70
+    assert len(c.derived.capsules) == 2
+    gap = 1.5e-3 - 0.75e-3 - 2 * c.capsules[0].radius
+    assert abs(c.derived.capsules[0].capsule_clearance_m - gap) < 1e-18
+    assert c.contact.model == "harmonic"
+    assert c.contact.range == min(c.derived.cell_size_m)
+    x, f = capsule_points(c)
+    assert x.shape == f.shape == (70, 2)
+    assert abs(x[:30, 0].mean() - 0.75e-3) < 0.05e-3 and abs(x[30:, 0].mean() - 1.5e-3) < 0.05e-3
+    # a malformed element is named with its index
+    data = json.loads(r.stdout)
+    data["capsules"][1].pop("points")
+    with pytest.raises(CaseError, match=r"missing key `capsules\[1\]\.points`"):
+        from_json(json.dumps(data), "here")

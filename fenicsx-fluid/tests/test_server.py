@@ -118,7 +118,7 @@ def test_fake_membrane_session_matches_closed_form(run_dir, case):
         server.sock.close(linger=0)
     assert server.wait() == 0, server.log.read_text()
     x, f = np.array(out["positions"]), np.array(out["forces"])
-    assert x.shape == (case.capsule.points, 2)
+    assert x.shape == (case.points, 2)
     # step n's trial starts from the committed t = n·dt: the rewind of step 0 committed nothing
     for n, step in enumerate(out["steps"]):
         u, p, p_lub = stand_in_expectation(case, x, f.copy(), (n + 1) * case.time.dt)

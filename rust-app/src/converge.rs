@@ -200,7 +200,7 @@ pub fn levels(
             h: 0.0,
             nx: level_case.mesh.nx,
             ny: level_case.mesh.ny,
-            points: level_case.capsule.as_ref().map(|c| c.points),
+            points: level_case.capsules.first().map(|c| c.points),
             dt_s: level_case.time.dt,
             name,
             dir,
@@ -220,7 +220,17 @@ pub fn levels(
                 integer((case.mesh.ny as f64 * f).round() as usize),
             ),
         ];
-        if let Some(c) = &case.capsule {
+        if case.capsules.len() > 1 {
+            return Err(ConvergeError::Case {
+                path: case.source.clone(),
+                message: format!(
+                    "`capsule converge` refines one capsule's points (`capsule.points`); this \
+                     case has {} capsules ([[capsule]]), which it does not refine yet",
+                    case.capsules.len()
+                ),
+            });
+        }
+        if let Some(c) = case.capsules.first() {
             let segments = ((c.points - 1) as f64 * f).round() as usize;
             keys.push(("capsule.points", integer(segments + 1)));
         }

@@ -22,6 +22,7 @@
 //! `output.fields_every` steps and at the end (the trait's `dir` is the run directory; the
 //! fluid writes into its `fields/`), `coupling_log.csv`, `summary.json`.
 
+pub mod capsules;
 pub mod checkpoint;
 mod error;
 pub mod interrupt;
@@ -33,10 +34,7 @@ pub mod summary;
 use capsule_case::case::{Case, InitialFlow};
 use capsule_coupling::fluid::{FluidError, FluidSolver};
 use capsule_coupling::Coupler;
-use capsule_membrane::{
-    enclosed_area, front_x, max_curvature, max_tension, perimeter, rear_x, try_correct_area,
-    Membrane,
-};
+use capsule_membrane::{try_correct_area, MembraneSet};
 use nalgebra::Vector2;
 use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
 use std::path::{Path, PathBuf};
@@ -217,7 +215,7 @@ fn fluid_error(context: &str) -> impl FnOnce(FluidError) -> RunError + '_ {
 
 /// The time loop's state between steps.
 struct LoopState {
-    membrane: Membrane,
+    membrane: MembraneSet,
     x: Vec<Vector2<f64>>,
     area0: f64,
     t: f64,
@@ -229,27 +227,44 @@ struct LoopState {
     log: CsvWriter,
 }
 
+/// The row of a state; the global columns are of all the capsules together (with one, its
+/// own: the same numbers as before there were several).
 fn series_row(
-    membrane: &Membrane,
+    membrane: &MembraneSet,
     x: &[Vector2<f64>],
     (step, t, dt, p): (usize, f64, f64, f64),
     iterations: usize,
     residual: f64,
     step_wall: f64,
 ) -> TimeseriesRow {
+    let rows = capsules::measure(membrane, x);
+    let sum = |f: fn(&capsules::CapsuleRow) -> f64| {
+        if rows.len() == 1 {
+            f(&rows[0])
+        } else {
+            rows.iter().map(f).sum()
+        }
+    };
     TimeseriesRow {
         step,
         t,
         dt,
         inlet_pressure: p,
-        area: enclosed_area(x),
-        perimeter: perimeter(x),
-        front_x: front_x(x),
-        rear_x: rear_x(x),
-        max_tension: max_tension(membrane, x),
+        area: sum(|r| r.area),
+        perimeter: sum(|r| r.perimeter),
+        front_x: rows
+            .iter()
+            .map(|r| r.front_x)
+            .fold(f64::NEG_INFINITY, f64::max),
+        rear_x: rows.iter().map(|r| r.rear_x).fold(f64::INFINITY, f64::min),
+        max_tension: rows
+            .iter()
+            .map(|r| r.max_tension)
+            .fold(f64::NEG_INFINITY, f64::max),
         coupling_iterations: iterations,
         residual,
         step_wall,
+        capsules: rows,
     }
 }
 
@@ -266,7 +281,7 @@ fn start_fresh(
         .map_err(fluid_error("steady single-phase solve"))?;
     summary.single_phase_pressure_pa = Some(single);
     summary.write(out_dir)?;
-    let Some(capsule) = &case.capsule else {
+    if case.capsules.is_empty() {
         summary.startup_rule = "single-phase case: one steady solve".into();
         return Ok(None);
     };
@@ -298,9 +313,19 @@ fn start_fresh(
         .initialise()
         .map_err(fluid_error("initialising the fluid"))?;
 
-    let (membrane, x) = Membrane::from_capsule(capsule);
-    let area0 = enclosed_area(&x);
-    let mut series = CsvWriter::create(&out_dir.join("timeseries.csv"), TIMESERIES_HEADER)?;
+    let (membrane, x) = MembraneSet::from_case(case);
+    let first = series_row(&membrane, &x, (0, 0.0, 0.0, 0.0), 0, 0.0, 0.0);
+    let area0 = first.area;
+    summary.capsules = capsules::CapsuleSummary::initial(&first.capsules);
+    let header = if case.capsules.len() > 1 {
+        format!(
+            "{TIMESERIES_HEADER}{}",
+            capsules::header(case.capsules.len())
+        )
+    } else {
+        TIMESERIES_HEADER.to_string()
+    };
+    let mut series = CsvWriter::create(&out_dir.join("timeseries.csv"), &header)?;
     let log = CsvWriter::create(&out_dir.join("coupling_log.csv"), COUPLING_LOG_HEADER)?;
     let p0 = match case.flow.initial {
         InitialFlow::Rest => 0.0,
@@ -341,13 +366,10 @@ fn resume(
         path: dir.join(checkpoint::STATE_FILE),
         reason,
     };
-    let capsule = case
-        .capsule
-        .as_ref()
-        .ok_or_else(|| bad("the case has no capsule".into()))?;
-    let params = capsule_membrane::MembraneParams::from_capsule(capsule);
-    let membrane = Membrane::new(ck.rest_lengths_m.clone(), params)
-        .map_err(|e| bad(format!("rest lengths: {e}")))?;
+    if case.capsules.is_empty() {
+        return Err(bad("the case has no capsule".into()));
+    }
+    let membrane = MembraneSet::with_rest_lengths(case, &ck.rest_lengths_m).map_err(bad)?;
     if membrane.points() != ck.positions_m.len() {
         return Err(bad(format!(
             "{} positions for {} rest lengths",
@@ -420,7 +442,7 @@ fn time_loop(
         mut series,
         mut log,
     } = state;
-    let area_correction = case.capsule.as_ref().is_some_and(|c| c.area_correction);
+    let throats = capsules::throats(&case.channel);
     let (dt, end) = (case.time.dt, case.time.end);
     let snapshots = out_dir.join("membrane");
     let mut last_print = Instant::now();
@@ -467,12 +489,26 @@ fn time_loop(
         summary.rejected_steps += report.rejected.len();
         t = snap_to_grid(t + report.dt, dt, end);
         x = report.outcome.positions;
-        if area_correction {
-            x = try_correct_area(&x, area0).map_err(|source| RunError::Membrane {
+        for ((c, range), s) in case
+            .capsules
+            .iter()
+            .zip(membrane.ranges())
+            .zip(&summary.capsules)
+        {
+            if c.area_correction {
+                let corrected = try_correct_area(&x[range.clone()], s.initial_area_m2)
+                    .map_err(|source| RunError::Membrane { step, t, source })?;
+                x[range].copy_from_slice(&corrected);
+            }
+        }
+        if let Some((a, b, point)) = membrane.crossing(&x) {
+            return Err(RunError::Crossed {
                 step,
                 t,
-                source,
-            })?;
+                first: a + 1,
+                second: b + 1,
+                point: [point.x, point.y],
+            });
         }
         let p = report.outcome.inlet_pressure;
         let (iterations, residual) = (report.outcome.iterations, report.outcome.residual);
@@ -490,9 +526,18 @@ fn time_loop(
         summary.record_pressure(t, p, short || previous_short);
         previous_short = short;
         summary.area_drift.record(r.area, area0);
-        summary.record_curvature(t, max_curvature(&x));
+        let curvature = membrane
+            .split(&x)
+            .into_iter()
+            .map(capsule_membrane::max_curvature)
+            .fold(0.0, f64::max);
+        summary.record_curvature(t, curvature);
+        let counted = summary.startup_excluded_until_s.is_some_and(|t0| t >= t0);
+        for (s, row) in summary.capsules.iter_mut().zip(&r.capsules) {
+            s.record(row, &throats, t, p, counted);
+        }
 
-        let front = front_x(&x);
+        let front = r.front_x;
         let outlet_margin = case.channel.length / case.mesh.nx as f64;
         let leaving = front >= case.channel.length - outlet_margin;
         let every = |n: usize| n > 0 && step % n == 0;
@@ -523,7 +568,7 @@ fn time_loop(
                 t_s: t,
                 dt_s: dt,
                 positions_m: x.iter().map(|p| [p.x, p.y]).collect(),
-                rest_lengths_m: membrane.rest_lengths.clone(),
+                rest_lengths_m: membrane.rest_lengths(),
                 area0_m2: area0,
                 last_snapshot,
                 last_fields,

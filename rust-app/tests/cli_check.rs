@@ -81,14 +81,14 @@ fn check_json_is_the_case_with_derived_values() {
     assert_eq!(j["name"], "fig3");
     assert_eq!(j["output"]["dir"], "results/fig3"); // what ./launch reads
     assert_eq!(j["fluid"]["discretisation"], "q2-p1disc");
-    let c = &j["capsule"];
+    let c = &j["capsules"][0];
     assert!((c["youngs_modulus"].as_f64().unwrap() - 4.996666666666667).abs() < 1e-12);
     assert!((c["radius"].as_f64().unwrap() - 0.35045e-3).abs() < 1e-15);
     let d = &j["derived"];
     assert_eq!(d["inertia"], "unsteady");
-    let laplace = d["capsule"]["laplace_pressure_pa"].as_f64().unwrap();
+    let laplace = d["capsules"][0]["laplace_pressure_pa"].as_f64().unwrap();
     assert!((laplace - 0.018985).abs() < 1e-6, "{laplace}");
-    assert_eq!(d["capsule"]["dt_against_explicit_estimate"], "above");
+    assert_eq!(d["capsules"][0]["dt_against_explicit_estimate"], "above");
     assert_eq!(d["steps"], 2000);
     assert_eq!(j["warnings"].as_array().unwrap().len(), 1);
 }
@@ -252,17 +252,17 @@ fn check_prints_the_membrane_law_and_the_bending_modulus() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("valid JSON");
     assert_eq!(j["schema_version"], 2);
-    assert_eq!(j["capsule"]["law"], "hookean");
-    assert_eq!(j["capsule"]["bending_modulus"], 1e-13);
-    let d = &j["derived"]["capsule"];
+    assert_eq!(j["capsules"][0]["law"], "hookean");
+    assert_eq!(j["capsules"][0]["bending_modulus"], 1e-13);
+    let d = &j["derived"]["capsules"][0];
     assert_eq!(
         d["tangent_line_stiffness_n_per_m"],
-        j["capsule"]["line_stiffness"]
+        j["capsules"][0]["line_stiffness"]
     );
     // bending shortens the explicit estimate: 8μ/(K k + κ k³) < (8/π)μΔx/K
     let lo = d["explicit_stability_dt_s"][0].as_f64().unwrap();
     let dx = j["derived"]["cell_size_m"][0].as_f64().unwrap();
-    let k_line = j["capsule"]["line_stiffness"].as_f64().unwrap();
+    let k_line = j["capsules"][0]["line_stiffness"].as_f64().unwrap();
     let k = std::f64::consts::PI / dx;
     let expected = 8.0 * 1e-3 / (k_line * k + 1e-13 * k * k * k);
     assert!(

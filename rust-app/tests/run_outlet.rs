@@ -27,7 +27,7 @@ fn a_capsule_reaching_the_outlet_ends_the_run_complete_with_the_reason() {
         startup: None,
     });
     let summary = run_case(&case, &mut fluid, &dir, false).unwrap();
-    let capsule = case.capsule.unwrap();
+    let capsule = case.capsules[0];
     let last_column = case.channel.length - case.channel.length / case.mesh.nx as f64;
     let front0 = capsule.centre_x + capsule.radius;
     let expected_steps = ((last_column - front0) / 1e-4).ceil() as usize;

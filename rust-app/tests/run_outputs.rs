@@ -162,7 +162,7 @@ fn a_pre_stressed_capsule_in_a_uniform_flow_translates_rigidly() {
     case.flow.initial = InitialFlow::Steady;
     let mut fluid = fake(v0, 0.0);
     run_case(&case, &mut fluid, &dir, false).unwrap();
-    let (_, x0) = capsule_membrane::Membrane::from_capsule(case.capsule.as_ref().unwrap());
+    let (_, x0) = capsule_membrane::Membrane::from_capsule(case.capsules.first().unwrap());
     let (_, x_end) = read_csv(&dir.join(format!("membrane/membrane_{steps:06}.csv")));
     let t = steps as f64 * DT;
     for (p, q) in x_end.iter().zip(&x0) {
@@ -179,7 +179,7 @@ fn a_pre_stressed_capsule_in_a_uniform_flow_translates_rigidly() {
     assert_eq!(s["startup_excluded_until_s"].as_f64().unwrap(), 0.0);
     assert_eq!(s["startup_probe_solves"], 0);
     // Pre-stressed and at rest relative to the fluid: the tension stays T0 = αE/(1−ν²).
-    let case_t0 = case.capsule.unwrap().pre_stress;
+    let case_t0 = case.capsules[0].pre_stress;
     let (_, rows) = read_csv(&dir.join("timeseries.csv"));
     for r in &rows {
         assert!((r[8] / case_t0 - 1.0).abs() < 1e-9, "{} vs {case_t0}", r[8]);
@@ -286,7 +286,7 @@ fn rejected_steps_are_retried_with_half_the_step_and_the_run_returns_to_the_grid
 fn a_single_phase_case_is_one_steady_solve() {
     let dir = scratch_dir("single");
     let mut case = seed_case(24, DT, 10, &dir);
-    case.capsule = None;
+    case.capsules.clear();
     let mut fluid = fake(0.0, 0.0);
     run_case(&case, &mut fluid, &dir, false).unwrap();
     let s = read_summary(&dir);

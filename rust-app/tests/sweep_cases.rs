@@ -20,11 +20,11 @@ fn fig4_sweep_is_five_capillary_numbers_of_the_fig3_case() {
     let runs = sweep.runs(Path::new("results/fig4")).unwrap();
     let cas: Vec<f64> = runs
         .iter()
-        .map(|r| r.case.capsule.unwrap().capillary_number)
+        .map(|r| r.case.capsules[0].capillary_number)
         .collect();
     assert_eq!(cas, [0.02, 0.04, 0.06, 0.1, 0.2]);
     for run in &runs {
-        let c = run.case.capsule.unwrap();
+        let c = run.case.capsules[0];
         // Fig. 4's caption: Re = 1, α = 0.1, ā = 1.63 (the Fig. 3 case).
         assert_eq!(run.case.flow.reynolds, 1.0);
         assert_eq!(c.pre_inflation, 0.1);
@@ -42,7 +42,7 @@ fn fig5_sweep_is_the_full_product_of_ca_radius_and_pre_inflation() {
     let mut seen: Vec<(u64, u64, u64)> = runs
         .iter()
         .map(|r| {
-            let c = r.case.capsule.unwrap();
+            let c = r.case.capsules[0];
             assert_eq!(r.case.flow.reynolds, 1.0);
             (
                 (c.capillary_number * 1e4).round() as u64,

@@ -10,7 +10,11 @@ use std::path::Path;
 use sweep_common::{scratch, write_sweep};
 
 fn capsule(run: &capsule::sweep::Run) -> capsule_case::case::Capsule {
-    run.case.capsule.expect("the base case has a capsule")
+    run.case
+        .capsules
+        .first()
+        .copied()
+        .expect("the base case has a capsule")
 }
 
 #[test]

@@ -114,7 +114,7 @@ fn every_run_gets_its_case_failures_are_reported_and_the_others_go_on() {
 
     // The case each run got is the base with the grid value and the `[set]` value.
     let case = capsule_case::case::Case::from_file(results[2].dir.join("case.toml")).unwrap();
-    assert_eq!(case.capsule.unwrap().capillary_number, 0.06);
+    assert_eq!(case.capsules[0].capillary_number, 0.06);
     assert_eq!(case.time.end, 0.005);
     // The sweep file is kept beside the results.
     assert!(options.dir.join("sweep.toml").is_file());

@@ -16,7 +16,9 @@ use crate::mesh::QuadMesh;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+pub mod capsules;
 mod clearance;
+mod contact;
 mod display;
 mod error;
 pub mod file;
@@ -25,6 +27,7 @@ pub mod resolved;
 mod validate;
 
 pub use clearance::distance_to_wall;
+pub use contact::{Contact, ContactModel};
 pub use display::{approx, show, significant};
 pub use error::{CaseError, CaseErrorKind};
 pub use validate::PAPER_CHANNEL;
@@ -286,8 +289,11 @@ pub struct Capsule {
     pub line_stiffness: f64,
     /// Lagrangian points on the simulated half membrane (both ends on the symmetry plane).
     pub points: usize,
-    /// Initial centre, on the axis (m).
+    /// Initial centre (m): `centre_x` along the axis ...
     pub centre_x: f64,
+    /// ... and `centre_y` across it: 0, on the axis (a half ring in the half domain), until
+    /// the full channel exists (issue 13).
+    pub centre_y: f64,
     /// Optional area-conserving correction of the positions after each step.
     pub area_correction: bool,
     /// The tension law (default Hookean, the paper's).
@@ -343,7 +349,8 @@ pub struct Output {
     pub checkpoint_every: usize,
 }
 
-/// A validated case. A case without a capsule is a single-phase run.
+/// A validated case. A case without a capsule is a single-phase run; with several, each is
+/// its own membrane (a half ring on the axis), kept apart by the contact model.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Case {
     pub name: String,
@@ -353,7 +360,11 @@ pub struct Case {
     pub mesh: MeshSpec,
     pub fluid: Fluid,
     pub flow: Flow,
-    pub capsule: Option<Capsule>,
+    /// The capsules, in the order of the case file (`[capsule]` is one, `[[capsule]]` any
+    /// number); empty for a single-phase case.
+    pub capsules: Vec<Capsule>,
+    /// The repulsion between membranes and the wall; `Some` exactly when there is a capsule.
+    pub contact: Option<Contact>,
     pub time: Time,
     pub coupling: Coupling,
     pub output: Output,
@@ -399,11 +410,13 @@ impl Case {
         self.channel.length / self.flow.mean_velocity
     }
 
-    /// Membrane relaxation time `μa/G_s` (s), if there is a capsule; ≈ 0.02 s in the seed.
+    /// Membrane relaxation time `μa/G_s` (s), if there is a capsule (the longest of the
+    /// capsules' when there are several); ≈ 0.02 s in the seed.
     pub fn membrane_time(&self) -> Option<f64> {
-        self.capsule
-            .as_ref()
+        self.capsules
+            .iter()
             .map(|c| self.fluid.viscosity * c.radius / c.shear_modulus)
+            .reduce(f64::max)
     }
 
     /// The inertia the fluid solvers use, and why.
@@ -469,16 +482,24 @@ impl Case {
     /// The explicit-membrane stability estimate `dt ≲ (8/π)·μ·Δx/K` (docs/PHYSICS.md §6) for the
     /// smallest and the largest cell size of [`QuadMesh::cell_size_range`], in s:
     /// about 3–7e-4 s on the paper mesh. The strongly coupled scheme does not need it; it is
-    /// the step an explicit coupling could take. `(∞, ∞)` for a single-phase case.
+    /// the step an explicit coupling could take. `(∞, ∞)` for a single-phase case; with
+    /// several capsules the smallest of theirs ([`Case::capsule_stability_dt`]).
     ///
     /// `K` is the law's tangent line modulus at the initial stretch, [`Capsule::tangent_line_stiffness`]
     /// (the Hookean `E h/(1−ν²)` for the paper's law). With a bending modulus κ the mode of
     /// wavenumber `k = π/Δx` relaxes at the rate `(K k + κ k³)/(4μ)` and the estimate is
     /// `dt ≲ 8μ/(K k + κ k³)` (docs/PHYSICS.md §6).
     pub fn explicit_stability_dt(&self) -> (f64, f64) {
-        let Some(capsule) = &self.capsule else {
-            return (f64::INFINITY, f64::INFINITY);
-        };
+        self.capsules
+            .iter()
+            .map(|c| self.capsule_stability_dt(c))
+            .fold((f64::INFINITY, f64::INFINITY), |(a, b), (c, d)| {
+                (a.min(c), b.min(d))
+            })
+    }
+
+    /// [`Case::explicit_stability_dt`] of one capsule.
+    pub fn capsule_stability_dt(&self, capsule: &Capsule) -> (f64, f64) {
         let (dx_min, dx_max) = self.quad_mesh().cell_size_range();
         let mu = self.fluid.viscosity;
         let k_line = capsule.tangent_line_stiffness();

@@ -13,7 +13,7 @@ fn fig3_derived_quantities_match_design() {
     let case = fig3();
     assert_eq!(case.name, "fig3");
     assert!(rel(case.flow.mean_velocity, 1.0e-3) < 1e-12);
-    let c = case.capsule.expect("fig3 has a capsule");
+    let c = case.capsules.first().copied().expect("fig3 has a capsule");
     assert!(rel(c.shear_modulus, 1.6666666666666667e-5) < 1e-12);
     assert!(rel(c.youngs_modulus, 4.996666666666667) < 1e-12);
     assert!(rel(c.radius, 0.35045e-3) < 1e-12);
@@ -50,7 +50,7 @@ fn fig3_time_scales_and_stability_estimate() {
     assert!(rel(tm, 1e-3 * 0.35045e-3 / 1.6666666666666667e-5) < 1e-12);
     // (8/π) μ Δx / K with Δx from H0/27 to L/243: docs/PHYSICS.md §6's "3–7e-4 s".
     let (lo, hi) = case.explicit_stability_dt();
-    let k = case.capsule.unwrap().line_stiffness;
+    let k = case.capsules[0].line_stiffness;
     let s = 8.0 / std::f64::consts::PI * 1e-3 / k;
     assert!(rel(lo, s * 0.215e-3 / 27.0) < 1e-12, "{lo}");
     assert!(rel(hi, s * 4.5e-3 / 243.0) < 1e-12, "{hi}");
@@ -73,13 +73,13 @@ fn every_shipped_case_is_valid() {
         let stem = Path::new(rel_path).file_stem().unwrap().to_str().unwrap();
         assert_eq!(case.name, stem);
         assert_eq!(case.output.dir, PathBuf::from("results").join(stem));
-        assert_eq!(case.capsule.is_some(), rel_path.contains("fig3"));
+        assert_eq!(!case.capsules.is_empty(), rel_path.contains("fig3"));
     }
     let single = Case::from_file(repo_file("cases/paper/single_phase.toml")).unwrap();
     assert_eq!(single.explicit_stability_dt().0, f64::INFINITY);
     let coarse = Case::from_file(repo_file("cases/ci/fig3_coarse.toml")).unwrap();
     assert_eq!((coarse.mesh.nx, coarse.mesh.ny), (81, 9));
-    assert_eq!(coarse.capsule.unwrap().points, 80);
+    assert_eq!(coarse.capsules[0].points, 80);
     assert_eq!(coarse.time.end, 0.03);
 }
 
@@ -90,7 +90,7 @@ fn defaults_are_those_of_case_format() {
     assert_eq!(case.name, "test_case");
     assert_eq!(case.output.dir, PathBuf::from("results/test_case"));
     assert_eq!(case.channel, capsule_case::case::PAPER_CHANNEL);
-    let c = case.capsule.unwrap();
+    let c = case.capsules[0];
     assert!(rel(c.centre_x, 4.5e-3 / 6.0) < 1e-15);
     assert_eq!(c.points, 238);
     assert_eq!(
@@ -132,7 +132,7 @@ fn alternatives_give_the_same_case() {
     ])
     .unwrap();
     assert!(rel(by_values.flow.reynolds, 1.0) < 1e-12);
-    let (a, b) = (by_ratio.capsule.unwrap(), by_values.capsule.unwrap());
+    let (a, b) = (by_ratio.capsules[0], by_values.capsules[0]);
     assert!(rel(b.radius_ratio, a.radius_ratio) < 1e-12);
     assert!(rel(b.capillary_number, a.capillary_number) < 1e-12);
     assert!(rel(b.shear_modulus, a.shear_modulus) < 1e-12);
@@ -169,7 +169,7 @@ fn single_phase_case_has_no_capsule() {
         "",
     );
     let case = Case::from_str(&t, "sp.toml").unwrap();
-    assert!(case.capsule.is_none());
+    assert!(case.capsules.is_empty());
     assert!(case.membrane_time().is_none());
 }
 

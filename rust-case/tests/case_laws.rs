@@ -11,7 +11,7 @@ use case_common::*;
 #[test]
 fn membrane_law_defaults_to_the_papers_hookean_without_bending() {
     use capsule_case::case::MembraneLaw;
-    let c = parse(&[]).unwrap().capsule.unwrap();
+    let c = parse(&[]).unwrap().capsules[0];
     assert_eq!(c.law, MembraneLaw::Hookean);
     assert_eq!((c.skalak_c, c.bending_modulus), (1.0, 0.0));
     assert_eq!(
@@ -20,21 +20,20 @@ fn membrane_law_defaults_to_the_papers_hookean_without_bending() {
     );
     assert_eq!(c.tangent_line_stiffness(), c.line_stiffness);
     let json = serde_json::to_value(parse(&[]).unwrap()).unwrap();
-    assert_eq!(json["capsule"]["law"], "hookean");
-    assert_eq!(json["capsule"]["skalak_c"], 1.0);
-    assert_eq!(json["capsule"]["bending_modulus"], 0.0);
+    assert_eq!(json["capsules"][0]["law"], "hookean");
+    assert_eq!(json["capsules"][0]["skalak_c"], 1.0);
+    assert_eq!(json["capsules"][0]["bending_modulus"], 0.0);
 }
 
 #[test]
 fn each_law_has_its_pre_stress_and_tangent_modulus() {
     use capsule_case::case::MembraneLaw;
-    let hooke = parse(&[]).unwrap().capsule.unwrap();
+    let hooke = parse(&[]).unwrap().capsules[0];
     let g = hooke.shear_modulus / hooke.thickness;
     let l: f64 = 1.1;
     let nh = parse(&set("capsule.law", "\"neo-hookean\""))
         .unwrap()
-        .capsule
-        .unwrap();
+        .capsules[0];
     assert_eq!(nh.law, MembraneLaw::NeoHookean);
     assert!(rel(nh.pre_stress, g * (l - l.powi(-3))) < 1e-14);
     assert!(
@@ -49,8 +48,7 @@ fn each_law_has_its_pre_stress_and_tangent_modulus() {
         ("capsule.skalak_c", Some("0.4")),
     ])
     .unwrap()
-    .capsule
-    .unwrap();
+    .capsules[0];
     assert!(rel(sk.pre_stress, g * 1.4 * l * (l * l - 1.0)) < 1e-14);
     assert!(rel(sk.small_strain_line_stiffness(), 2.8 * hooke.shear_modulus) < 1e-14);
     // the Laplace load of the law: T0·h/a
@@ -63,7 +61,7 @@ fn bending_enters_the_explicit_stability_estimate() {
     // κ k² = K at the smallest cell halves the estimate there.
     let base = parse(&[]).unwrap();
     let (lo0, hi0) = base.explicit_stability_dt();
-    let c = base.capsule.unwrap();
+    let c = base.capsules[0];
     let (dx_min, _) = base.quad_mesh().cell_size_range();
     let k = std::f64::consts::PI / dx_min;
     let kappa = c.line_stiffness / (k * k);

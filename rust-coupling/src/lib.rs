@@ -599,3 +599,13 @@ impl Structure for capsule_membrane::Membrane {
         capsule_membrane::Membrane::advect(self, x_n, u, dt)
     }
 }
+
+impl Structure for capsule_membrane::MembraneSet {
+    fn forces(&self, x: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+        self.nodal_forces(x)
+    }
+
+    fn advect(&self, x_n: &[Vector2<f64>], u: &[Vector2<f64>], dt: f64) -> Vec<Vector2<f64>> {
+        capsule_membrane::MembraneSet::advect(self, x_n, u, dt)
+    }
+}

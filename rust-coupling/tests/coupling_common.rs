@@ -167,7 +167,7 @@ pub fn seed_case(
             mean_velocity,
             initial: InitialFlow::Rest,
         },
-        capsule: Some(Capsule {
+        capsules: vec![Capsule {
             radius_ratio: 1.63,
             radius,
             unstressed_radius: radius / (1.0 + alpha),
@@ -181,10 +181,17 @@ pub fn seed_case(
             line_stiffness: e * h / (1.0 - nu * nu),
             points,
             centre_x: 0.75e-3,
+            centre_y: 0.0,
             area_correction: false,
             law: capsule_case::case::MembraneLaw::Hookean,
             skalak_c: 1.0,
             bending_modulus: 0.0,
+        }],
+        // The defaults of `[contact]`: the smallest cell, K/range.
+        contact: Some(Contact {
+            model: ContactModel::Harmonic,
+            range: (4.5e-3 / 243.0_f64).min(0.215e-3 / 27.0),
+            strength: e * h / (1.0 - nu * nu) / (4.5e-3 / 243.0_f64).min(0.215e-3 / 27.0),
         }),
         time: Time {
             dt,

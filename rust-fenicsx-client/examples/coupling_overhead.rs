@@ -34,7 +34,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn time_exchanges(fluid: &mut ZmqFluid, case: &Case, n: usize) -> Vec<f64> {
-    let (membrane, x) = Membrane::from_capsule(case.capsule.as_ref().expect("a capsule case"));
+    let (membrane, x) = Membrane::from_capsule(case.capsules.first().expect("a capsule case"));
     let f = membrane.nodal_forces(&x);
     fluid.solve_step(case.time.dt, &x, &f).unwrap(); // warm-up
     fluid.rewind().unwrap();
@@ -60,7 +60,7 @@ fn main() {
         }
     }
     let case = Case::from_file(&case_path).unwrap_or_else(|e| panic!("{e}"));
-    let (membrane, x) = Membrane::from_capsule(case.capsule.as_ref().expect("a capsule case"));
+    let (membrane, x) = Membrane::from_capsule(case.capsules.first().expect("a capsule case"));
     let f = membrane.nodal_forces(&x);
     let n = x.len();
 

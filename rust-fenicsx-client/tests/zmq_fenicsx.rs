@@ -41,7 +41,7 @@ fn fenicsx_server_through_the_trait() {
     let p_sp = fluid.single_phase_pressure().unwrap();
     assert!((p_sp / lub - 1.0).abs() < 0.02, "{p_sp} vs {lub}");
 
-    let (x, f) = capsule_points(&case, case.capsule.as_ref().unwrap().points);
+    let (x, f) = capsule_points(&case, case.capsules.first().unwrap().points);
     let dt = case.time.dt;
     fluid.initialise().unwrap();
     let first = fluid.solve_step(dt, &x, &f).unwrap();

@@ -74,6 +74,12 @@
 //! energy; [`Membrane::nodal_forces`] adds `−∇E_b`, [`Membrane::force_jacobian`] its Jacobian
 //! (module `bending` has the formulas).
 //!
+//! # Several capsules
+//!
+//! [`MembraneSet`] holds the membranes of several capsules (each a half ring on the axis) as
+//! one structure, with the short-range repulsion of [`contact`] between them and the wall
+//! (docs/PHYSICS.md §10).
+//!
 //! # Advection (Eq. 11)
 //!
 //! `∂X/∂t = u(X, t)`: [`Membrane::advect`] is the update `X = B + dt·U` with `U` the fluid
@@ -82,10 +88,12 @@
 //! `capsule-coupling`, chooses); the end nodes are put back on `y = 0` (Eq. 15 / symmetry).
 
 mod bending;
+pub mod contact;
 mod elastic;
 mod geometry;
 pub mod law;
 mod ring;
+mod set;
 
 pub use geometry::{
     centroid, correct_area, enclosed_area, front_x, max_curvature, max_tension, perimeter, rear_x,
@@ -93,6 +101,7 @@ pub use geometry::{
 };
 pub use law::{Hookean, Law, NeoHookean, Skalak, TensionLaw};
 pub use ring::FullRing;
+pub use set::MembraneSet;
 
 use elastic::Topology;
 use nalgebra::{DMatrix, Vector2};

@@ -7,7 +7,9 @@
 //! FEniCSx fluid is configured with, and what the launcher reads `output.dir` from.
 
 use capsule_case::case::resolved::Resolved;
-use capsule_case::case::{approx, show, significant, Case, CouplingScheme, Inertia, MembraneLaw};
+use capsule_case::case::{
+    approx, show, significant, Case, ContactModel, CouplingScheme, Inertia, MembraneLaw,
+};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -149,8 +151,17 @@ impl AsTable for Resolved<'_> {
             format!("{} Pa", show(d.lubrication_pressure_pa)),
         );
 
-        if let (Some(c), Some(cd)) = (&case.capsule, &d.capsule) {
-            t.section("capsule");
+        let one = case.capsules.len() == 1;
+        for (k, (c, cd)) in case.capsules.iter().zip(&d.capsules).enumerate() {
+            if one {
+                t.section("capsule");
+            } else {
+                t.section(&format!(
+                    "capsule {} of {} ([[capsule]])",
+                    k + 1,
+                    case.capsules.len()
+                ));
+            }
             t.row(
                 "ā",
                 approx(c.radius_ratio),
@@ -329,10 +340,49 @@ impl AsTable for Resolved<'_> {
             } else {
                 t.text("κ", "0", "no bending energy");
             }
+            if let Some(gap) = cd.capsule_clearance_m {
+                t.row(
+                    "clear_c",
+                    significant(gap * 1e3, 3),
+                    "mm",
+                    "gap to the nearest other capsule at t = 0",
+                    format!("{} m", show(gap)),
+                );
+            }
             t.text(
                 "area correction",
                 if c.area_correction { "on" } else { "off" },
                 "",
+            );
+        }
+        if let Some(ct) = &case.contact {
+            t.section("contact (docs/PHYSICS.md §10)");
+            t.text(
+                "model",
+                ct.model.name(),
+                match ct.model {
+                    ContactModel::Harmonic => {
+                        "φ(r) = (k/2)(d − r)² for r < d between membranes and with the wall"
+                    }
+                    ContactModel::None => "no repulsion: only the crossing check",
+                },
+            );
+            t.row(
+                "d",
+                mm(ct.range, Some(4)),
+                "mm",
+                "range (default: the smallest cell)",
+                m(ct.range),
+            );
+            t.row(
+                "k",
+                significant(ct.strength, 4),
+                "N/m²",
+                &format!(
+                    "strength: force k(d − r), {} N/m at r = 0 (default K_t/d)",
+                    significant(ct.strength * ct.range, 4)
+                ),
+                format!("{} N/m²", show(ct.strength)),
             );
         }
 
@@ -353,7 +403,11 @@ impl AsTable for Resolved<'_> {
             "viscous time ρHs²/μ",
             secs(d.viscous_time_s),
         );
-        if let Some(cd) = &d.capsule {
+        if let Some(cd) = d
+            .capsules
+            .iter()
+            .max_by(|a, b| a.membrane_time_s.total_cmp(&b.membrane_time_s))
+        {
             t.row(
                 "t_m",
                 significant(cd.membrane_time_s, 3),
@@ -369,7 +423,9 @@ impl AsTable for Resolved<'_> {
             "transit time",
             secs(d.transit_time_s),
         );
-        if let Some(cd) = &d.capsule {
+        if let Some((c, cd)) = case.capsules.iter().zip(&d.capsules).min_by(|a, b| {
+            a.1.explicit_stability_dt_s[0].total_cmp(&b.1.explicit_stability_dt_s[0])
+        }) {
             let [lo, hi] = cd.explicit_stability_dt_s;
             t.row(
                 "dt_expl",
@@ -377,9 +433,9 @@ impl AsTable for Resolved<'_> {
                 "s",
                 &format!(
                     "explicit estimate {}; dt is {} it",
-                    match case.capsule.as_ref() {
-                        Some(c) if c.bending_modulus > 0.0 => "8μ/(K_t k + κk³), k = π/Δx",
-                        Some(c) if c.law != MembraneLaw::Hookean => "(8/π)μΔx/K_t",
+                    match c {
+                        c if c.bending_modulus > 0.0 => "8μ/(K_t k + κk³), k = π/Δx",
+                        c if c.law != MembraneLaw::Hookean => "(8/π)μΔx/K_t",
                         _ => "(8/π)μΔx/K",
                     },
                     cd.dt_against_explicit_estimate
@@ -390,7 +446,7 @@ impl AsTable for Resolved<'_> {
 
         let co = &case.coupling;
         t.section("coupling (docs/PHYSICS.md §8)");
-        if case.capsule.is_none() {
+        if case.capsules.is_empty() {
             t.line("  not used: a single-phase case has no membrane to couple");
         }
         t.text(

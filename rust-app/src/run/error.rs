@@ -37,6 +37,23 @@ pub enum RunError {
         #[source]
         source: MembraneError,
     },
+    /// Two membranes crossed despite the contact repulsion (docs/PHYSICS.md §10).
+    #[error(
+        "membranes crossed: capsules {first} and {second} intersect at (x, y) = ({:e}, {:e}) m \
+         after step {step} (t = {t:e} s), despite the contact repulsion; the outputs up to the \
+         step before are valid (raise `contact.strength` or `contact.range`, use more points, \
+         or a smaller dt)",
+        point[0],
+        point[1]
+    )]
+    Crossed {
+        step: usize,
+        t: f64,
+        /// 1-based capsule numbers, `first < second`.
+        first: usize,
+        second: usize,
+        point: [f64; 2],
+    },
     #[error(
         "{}: holds a finished run (summary.json says complete: true); pass --force to \
          overwrite it, or --out to choose another directory",
@@ -135,6 +152,10 @@ impl RunError {
                 }
             },
             RunError::Membrane { .. } => ErrorFacts::of(ErrorKind::Membrane),
+            RunError::Crossed { point, .. } => ErrorFacts {
+                point: Some(*point),
+                ..ErrorFacts::of(ErrorKind::Membrane)
+            },
             RunError::FinishedRunExists { .. } | RunError::ForeignRunDirectory { .. } => {
                 ErrorFacts::of(ErrorKind::RunDirectory)
             }

@@ -5,11 +5,13 @@
 //!
 //! Snapshot tension is per node: the mean of the node's two segments' tensions (the one
 //! segment's at the ends), `Membrane::nodal_tensions`. Forces are the Eq. 18 point forces on
-//! the fluid at the snapshot's positions. Numbers are written in Rust's shortest round-trip
+//! the fluid at the snapshot's positions (the contact repulsion included). With several
+//! capsules the CSV has a last column `capsule` (1-based) and the VTK file one polyline per
+//! capsule. Numbers are written in Rust's shortest round-trip
 //! form, so reading them back gives the same f64.
 
 use super::RunError;
-use capsule_membrane::Membrane;
+use capsule_membrane::MembraneSet;
 use nalgebra::Vector2;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -67,7 +69,10 @@ impl CsvWriter {
 }
 
 /// One row of `timeseries.csv`.
-#[derive(Clone, Copy, Debug)]
+/// The global columns are of all the capsules together (areas and perimeters summed, the
+/// foremost front, the rearmost rear, the largest tension): with one capsule, its own. With
+/// several, each adds its columns ([`super::capsules::header`]) after `step_wall_s`.
+#[derive(Clone, Debug)]
 pub struct TimeseriesRow {
     pub step: usize,
     pub t: f64,
@@ -83,6 +88,8 @@ pub struct TimeseriesRow {
     /// Wall time of the step's coupled solve (every attempt), s: not reproducible, so the
     /// comparisons of runs (restart, replay, cross-check) leave it out.
     pub step_wall: f64,
+    /// Per capsule, written only when there are several.
+    pub capsules: Vec<super::capsules::CapsuleRow>,
 }
 
 impl TimeseriesRow {
@@ -101,7 +108,11 @@ impl TimeseriesRow {
             self.coupling_iterations,
             self.residual,
             self.step_wall
-        )
+        ) + &if self.capsules.len() > 1 {
+            super::capsules::csv(&self.capsules)
+        } else {
+            String::new()
+        }
     }
 }
 
@@ -110,22 +121,38 @@ pub fn write_snapshot(
     dir: &Path,
     step: usize,
     t: f64,
-    membrane: &Membrane,
+    membranes: &MembraneSet,
     x: &[Vector2<f64>],
 ) -> Result<(), RunError> {
-    let forces = membrane.nodal_forces(x);
-    let tension = membrane.nodal_tensions(x);
+    let forces = membranes.nodal_forces(x);
+    let tension: Vec<f64> = membranes
+        .rings
+        .iter()
+        .zip(membranes.split(x))
+        .flat_map(|(m, xr)| m.nodal_tensions(xr))
+        .collect();
+    let several = membranes.rings.len() > 1;
+    let ring_of: Vec<usize> = membranes
+        .ranges()
+        .into_iter()
+        .enumerate()
+        .flat_map(|(k, r)| std::iter::repeat_n(k + 1, r.len()))
+        .collect();
     let stem = dir.join(format!("membrane_{step:06}"));
 
     let csv_path = stem.with_extension("csv");
     let mut csv = String::with_capacity(80 * x.len());
     csv.push_str(SNAPSHOT_HEADER);
+    if several {
+        csv.push_str(",capsule");
+    }
     csv.push('\n');
-    for ((p, f), tn) in x.iter().zip(&forces).zip(&tension) {
-        csv.push_str(&format!(
-            "{:e},{:e},{:e},{:e},{:e}\n",
-            p.x, p.y, f.x, f.y, tn
-        ));
+    for (((p, f), tn), k) in x.iter().zip(&forces).zip(&tension).zip(&ring_of) {
+        csv.push_str(&format!("{:e},{:e},{:e},{:e},{:e}", p.x, p.y, f.x, f.y, tn));
+        if several {
+            csv.push_str(&format!(",{k}"));
+        }
+        csv.push('\n');
     }
     std::fs::write(&csv_path, csv).map_err(io_error(&csv_path))?;
 
@@ -141,11 +168,16 @@ pub fn write_snapshot(
     for p in x {
         vtk.push_str(&format!("{:e} {:e} 0\n", p.x, p.y));
     }
-    vtk.push_str(&format!("LINES 1 {}\n{n}", n + 1));
-    for k in 0..n {
-        vtk.push_str(&format!(" {k}"));
+    let ranges = membranes.ranges();
+    vtk.push_str(&format!("LINES {} {}\n", ranges.len(), n + ranges.len()));
+    for r in ranges {
+        vtk.push_str(&r.len().to_string());
+        for k in r {
+            vtk.push_str(&format!(" {k}"));
+        }
+        vtk.push('\n');
     }
-    vtk.push_str(&format!("\nPOINT_DATA {n}\nVECTORS force_n_per_m double\n"));
+    vtk.push_str(&format!("POINT_DATA {n}\nVECTORS force_n_per_m double\n"));
     for f in &forces {
         vtk.push_str(&format!("{:e} {:e} 0\n", f.x, f.y));
     }

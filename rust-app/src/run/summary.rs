@@ -90,6 +90,10 @@ pub struct Summary {
     #[serde(default)]
     pub ended_early: Option<String>,
     pub wall_time_s: f64,
+    /// Per capsule (run::capsules): its state at the last step, area drift, largest tension
+    /// and the peak of each passage through each throat.
+    #[serde(default)]
+    pub capsules: Vec<super::capsules::CapsuleSummary>,
     /// The resolved case.
     pub settings: serde_json::Value,
 }
@@ -123,6 +127,7 @@ impl Summary {
             t_s: 0.0,
             ended_early: None,
             wall_time_s: 0.0,
+            capsules: Vec::new(),
             settings: serde_json::to_value(case).unwrap_or(serde_json::Value::Null),
         }
     }

@@ -205,6 +205,18 @@ fn walk_item(key: &toml_edit::Key, item: &toml_edit::Item, prefix: &str, out: &m
     });
     match item {
         toml_edit::Item::Table(t) => walk_table(t, &dotted, out),
+        // `[[capsule]]`: the k-th table's keys are `capsule[k].KEY`, k from 1.
+        toml_edit::Item::ArrayOfTables(a) => {
+            for (k, t) in a.iter().enumerate() {
+                let element = format!("{dotted}[{}]", k + 1);
+                out.push(Entry {
+                    key: element.clone(),
+                    key_span: None,
+                    item_span: t.span(),
+                });
+                walk_table(t, &element, out);
+            }
+        }
         toml_edit::Item::Value(toml_edit::Value::InlineTable(t)) => {
             for (name, _) in t.iter() {
                 if let Some((k, i)) = t.get_key_value(name) {

@@ -8,8 +8,8 @@
 //! every key, its unit and its default is `docs/CASE_FORMAT.md`.
 
 use crate::case::{
-    CouplingScheme, Discretisation, Inertia, InitialFlow, MembraneLaw, Predictor, Sampling,
-    Spreading, TimeScheme, ViscousForm,
+    ContactModel, CouplingScheme, Discretisation, Inertia, InitialFlow, MembraneLaw, Predictor,
+    Sampling, Spreading, TimeScheme, ViscousForm,
 };
 use serde::Deserialize;
 use std::path::PathBuf;
@@ -23,7 +23,10 @@ pub struct CaseFile {
     pub mesh: MeshFile,
     pub fluid: FluidFile,
     pub flow: FlowFile,
-    pub capsule: Option<CapsuleFile>,
+    /// `[capsule]` (one capsule) or `[[capsule]]` (an array of tables, one per capsule).
+    pub capsule: Option<CapsuleTables>,
+    /// `[contact]`: the repulsion between membranes and between a membrane and the wall.
+    pub contact: Option<ContactFile>,
     pub time: TimeFile,
     #[serde(default)]
     pub coupling: CouplingFile,
@@ -93,11 +96,61 @@ pub struct CapsuleFile {
     pub points: Option<i64>,
     /// m.
     pub centre_x: Option<f64>,
+    /// m; only 0 (on the axis) until the full channel exists.
+    pub centre_y: Option<f64>,
     pub area_correction: Option<bool>,
     pub law: Option<MembraneLaw>,
     pub skalak_c: Option<f64>,
     /// N·m.
     pub bending_modulus: Option<f64>,
+}
+
+/// The `capsule` key: one `[capsule]` table or an array of `[[capsule]]` tables. Read with
+/// the tables' own deserializer, so an unknown or mistyped key inside keeps toml's message.
+#[derive(Clone, Debug)]
+pub enum CapsuleTables {
+    /// `[capsule]`: keys named `capsule.KEY` in messages.
+    One(CapsuleFile),
+    /// `[[capsule]]`: keys named `capsule[k].KEY` (k from 1) in messages.
+    Many(Vec<CapsuleFile>),
+}
+
+impl<'de> Deserialize<'de> for CapsuleTables {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = CapsuleTables;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a [capsule] table or an array of [[capsule]] tables")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                CapsuleFile::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(CapsuleTables::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                Vec::<CapsuleFile>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(CapsuleTables::Many)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+/// `[contact]`: the short-range repulsion (docs/PHYSICS.md §10). Every key optional.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactFile {
+    pub model: Option<ContactModel>,
+    /// m.
+    pub range: Option<f64>,
+    /// N/m².
+    pub strength: Option<f64>,
 }
 
 /// `[time]`.

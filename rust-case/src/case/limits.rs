@@ -70,7 +70,7 @@ fn estimate(nx: usize, ny: usize, case: &Case, steps: f64) -> Estimate {
     };
     let factor_entries = 870.0 * cells as f64 * growth * lu;
     let fluid_bytes = 2.5 * 8.0 * factor_entries;
-    let points = case.capsule.as_ref().map_or(0, |c| c.points);
+    let points: usize = case.capsules.iter().map(|c| c.points).sum();
     let coupling_bytes = match (case.coupling.scheme, points) {
         (CouplingScheme::IqnImvj, n) if n > 0 => 8.0 * (2.0 * n as f64).powi(2),
         _ => 0.0,
@@ -107,14 +107,14 @@ pub fn bytes(b: f64) -> String {
 
 /// A refusal: the key, its value as written, and what was expected.
 pub struct Refusal {
-    pub key: &'static str,
+    pub key: String,
     pub value: String,
     pub expected: String,
 }
 
-fn refuse(key: &'static str, value: impl ToString, expected: String) -> Result<(), Refusal> {
+fn refuse(key: impl Into<String>, value: impl ToString, expected: String) -> Result<(), Refusal> {
     Err(Refusal {
-        key,
+        key: key.into(),
         value: value.to_string(),
         expected,
     })
@@ -169,29 +169,39 @@ pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
             );
         }
     }
-    if let Some(c) = &case.capsule {
+    let one = case.capsules.len() == 1;
+    let points_key = |k: usize| {
+        if one {
+            "capsule.points".to_string()
+        } else {
+            format!("{}.points", super::capsules::prefix(k))
+        }
+    };
+    for (k, c) in case.capsules.iter().enumerate() {
         if c.points > MAX_POINTS {
             return refuse(
-                "capsule.points",
+                &points_key(k),
                 c.points,
                 format!("at most {MAX_POINTS} membrane points"),
             );
         }
-        if let Some(memory) = memory {
-            if e.coupling_bytes > 0.25 * memory {
-                return refuse(
-                    "capsule.points",
-                    c.points,
-                    format!(
-                        "fewer points with coupling.scheme = \"iqn-imvj\", whose (2N)² matrix \
-                         would need {} of this machine's {} (or another scheme)",
-                        bytes(e.coupling_bytes),
-                        bytes(memory)
-                    ),
-                );
-            }
-        }
         finite_capsule(c)?;
+    }
+    if let (Some(memory), Some(last)) = (memory, case.capsules.len().checked_sub(1)) {
+        if e.coupling_bytes > 0.25 * memory {
+            return refuse(
+                &points_key(last),
+                case.capsules[last].points,
+                format!(
+                    "fewer points with coupling.scheme = \"iqn-imvj\", whose (2N)² matrix \
+                     (N = {}, the points of all the capsules) would need {} of this \
+                     machine's {} (or another scheme)",
+                    case.capsules.iter().map(|c| c.points).sum::<usize>(),
+                    bytes(e.coupling_bytes),
+                    bytes(memory)
+                ),
+            );
+        }
     }
     let crossing = case.flow.mean_velocity * case.time.dt;
     if crossing > case.channel.length {

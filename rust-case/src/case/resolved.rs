@@ -9,15 +9,15 @@
 //! or deriving anything itself.
 
 use super::{
-    distance_to_wall, show, significant, Case, CouplingScheme, Discretisation, Inertia,
-    MembraneLaw, Sampling,
+    capsules, distance_to_wall, show, significant, Case, ContactModel, CouplingScheme,
+    Discretisation, Inertia, MembraneLaw, Sampling,
 };
 use serde::Serialize;
 
 /// The version of the JSON layout of [`Resolved`]: bumped whenever a key is added, removed,
 /// renamed, re-typed or changes its unit or meaning (docs/CASE_FORMAT.md "The resolved
 /// case as JSON").
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// What `capsule check --json` prints.
 #[derive(Debug, Serialize)]
@@ -49,7 +49,8 @@ pub struct Derived {
     pub lubrication_pressure_pa: f64,
     pub inertia: Inertia,
     pub inertia_reason: String,
-    pub capsule: Option<CapsuleDerived>,
+    /// One per capsule of `capsules`, in the same order.
+    pub capsules: Vec<CapsuleDerived>,
 }
 
 /// Derived parameters of the capsule (SI units).
@@ -73,6 +74,9 @@ pub struct CapsuleDerived {
     pub wall_clearance_m: f64,
     /// `centre_x − a` (m).
     pub inlet_clearance_m: f64,
+    /// The gap between this capsule's initial circle and the nearest other capsule's (m);
+    /// null for a lone capsule.
+    pub capsule_clearance_m: Option<f64>,
     /// `(8/π)·μ·Δx/K` (with a bending modulus `8μ/(K k + κ k³)`, `k = π/Δx`) for the
     /// smallest and the largest cell (s), `K` the tangent line modulus.
     pub explicit_stability_dt_s: [f64; 2],
@@ -86,84 +90,141 @@ impl<'a> Resolved<'a> {
         let (dx_min, dx_max) = mesh.cell_size_range();
         let (inertia, inertia_reason) = case.resolved_inertia();
         let mut warnings = Vec::new();
-        let capsule = case.capsule.as_ref().map(|c| {
-            let (lo, hi) = case.explicit_stability_dt();
-            let dt = case.time.dt;
-            let position = if dt > hi {
-                "above"
-            } else if dt > lo {
-                "within"
+        let stiffest = case.capsules.iter().min_by(|a, b| {
+            case.capsule_stability_dt(a)
+                .0
+                .total_cmp(&case.capsule_stability_dt(b).0)
+        });
+        let (lo, hi) = case.explicit_stability_dt();
+        let dt = case.time.dt;
+        let position = if dt > hi {
+            "above"
+        } else if dt > lo {
+            "within"
+        } else {
+            "below"
+        };
+        if let (Some(c), true) = (stiffest, dt > lo) {
+            let scheme = case.coupling.scheme;
+            let consequence = if scheme == CouplingScheme::Explicit {
+                "coupling.scheme = \"explicit\" will likely blow up: choose a strongly \
+                 coupled scheme or a smaller dt"
+                    .to_string()
             } else {
-                "below"
+                format!(
+                    "the strongly coupled scheme ({}) does not need it (docs/PHYSICS.md §6)",
+                    CouplingScheme::name(scheme)
+                )
             };
-            if dt > lo {
-                let scheme = case.coupling.scheme;
-                let consequence = if scheme == CouplingScheme::Explicit {
-                    "coupling.scheme = \"explicit\" will likely blow up: choose a strongly \
-                     coupled scheme or a smaller dt"
-                        .to_string()
+            let formula = if c.bending_modulus > 0.0 {
+                "8μ/(K_t k + κk³), k = π/Δx,"
+            } else if c.law != MembraneLaw::Hookean {
+                "(8/π)μΔx/K_t"
+            } else {
+                "(8/π)μΔx/K"
+            };
+            warnings.push(format!(
+                "dt = {} s is {} the explicit-membrane stability estimate \
+                 {formula} = {} … {} s: {consequence}",
+                show(dt),
+                if position == "above" {
+                    "above"
                 } else {
-                    format!(
-                        "the strongly coupled scheme ({}) does not need it (docs/PHYSICS.md §6)",
-                        CouplingScheme::name(scheme)
-                    )
-                };
-                let formula = if c.bending_modulus > 0.0 {
-                    "8μ/(K_t k + κk³), k = π/Δx,"
-                } else if c.law != MembraneLaw::Hookean {
-                    "(8/π)μΔx/K_t"
-                } else {
-                    "(8/π)μΔx/K"
-                };
-                warnings.push(format!(
-                    "dt = {} s is {} the explicit-membrane stability estimate \
-                     {formula} = {} … {} s: {consequence}",
-                    show(dt),
-                    if position == "above" {
-                        "above"
-                    } else {
-                        "within"
-                    },
-                    significant(lo, 3),
-                    significant(hi, 3)
-                ));
+                    "within"
+                },
+                significant(lo, 3),
+                significant(hi, 3)
+            ));
+        }
+        if !case.capsules.is_empty()
+            && case.coupling.sampling == Sampling::StreamFunction
+            && case.fluid.discretisation != Discretisation::Q2P1disc
+        {
+            warnings.push(format!(
+                "coupling.sampling = \"stream-function\" with fluid.discretisation = \"{}\": \
+                 the stream function is the discrete velocity's only when every cell \
+                 conserves mass (q2-p1disc); with this element the membrane's velocity has a \
+                 spurious normal component at the wall and the peak can be far off on \
+                 coarse meshes (docs/STUDIES.md §5): prefer sampling = \"basis\"",
+                case.fluid.discretisation.name()
+            ));
+        }
+        let one = case.capsules.len() == 1;
+        let name = |k: usize| {
+            if one {
+                "capsule".to_string()
+            } else {
+                capsules::prefix(k)
             }
+        };
+        let mut capsule_derived = Vec::new();
+        for (k, c) in case.capsules.iter().enumerate() {
+            let (lo, hi) = case.capsule_stability_dt(c);
             let spacing = std::f64::consts::PI * c.radius / (c.points - 1) as f64;
             if spacing > dx_max {
                 warnings.push(format!(
-                    "the Lagrangian points are {} µm apart, more than the largest cell \
+                    "the Lagrangian points of {} are {} µm apart, more than the largest cell \
                      ({} µm): the fluid may leak through the membrane; use more \
-                     `capsule.points`",
+                     `{}.points`",
+                    name(k),
                     significant(spacing * 1e6, 3),
-                    significant(dx_max * 1e6, 3)
+                    significant(dx_max * 1e6, 3),
+                    name(k)
                 ));
             }
-            if case.coupling.sampling == Sampling::StreamFunction
-                && case.fluid.discretisation != Discretisation::Q2P1disc
-            {
-                warnings.push(format!(
-                    "coupling.sampling = \"stream-function\" with fluid.discretisation = \"{}\": \
-                     the stream function is the discrete velocity's only when every cell \
-                     conserves mass (q2-p1disc); with this element the membrane's velocity has a \
-                     spurious normal component at the wall and the peak can be far off on \
-                     coarse meshes (docs/STUDIES.md §5): prefer sampling = \"basis\"",
-                    case.fluid.discretisation.name()
-                ));
+            if let Some(contact) = case.contact.filter(|ct| ct.model != ContactModel::None) {
+                if spacing > contact.range {
+                    warnings.push(format!(
+                        "the Lagrangian points of {} are {} µm apart, more than the contact \
+                         range `contact.range` ({} µm): a node of another membrane can pass \
+                         between two of its nodes unrepelled (the crossing check then stops \
+                         the run); use more `{}.points` or a longer range",
+                        name(k),
+                        significant(spacing * 1e6, 3),
+                        significant(contact.range * 1e6, 3),
+                        name(k)
+                    ));
+                }
+            }
+            let gap = case
+                .capsules
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, o)| capsules::circle_gap(c, o))
+                .reduce(f64::min);
+            if let (Some(g), Some(contact)) = (gap, case.contact) {
+                if g < contact.range && contact.model != ContactModel::None && k > 0 {
+                    warnings.push(format!(
+                        "{} starts {} µm from another capsule, within the contact range ({} \
+                         µm): they repel from t = 0",
+                        name(k),
+                        significant(g * 1e6, 3),
+                        significant(contact.range * 1e6, 3)
+                    ));
+                }
             }
             let (distance, _) = distance_to_wall(&case.channel, c.centre_x);
-            CapsuleDerived {
+            capsule_derived.push(CapsuleDerived {
                 small_strain_line_stiffness_n_per_m: c.small_strain_line_stiffness(),
                 tangent_line_stiffness_n_per_m: c.tangent_line_stiffness(),
                 pre_tension_n_per_m: c.pre_tension(),
                 laplace_pressure_pa: c.laplace_pressure(),
-                membrane_time_s: case.membrane_time().unwrap_or(f64::NAN),
+                membrane_time_s: case.fluid.viscosity * c.radius / c.shear_modulus,
                 point_spacing_m: spacing,
                 wall_clearance_m: distance - c.radius,
                 inlet_clearance_m: c.centre_x - c.radius,
+                capsule_clearance_m: gap,
                 explicit_stability_dt_s: [lo, hi],
-                dt_against_explicit_estimate: position,
-            }
-        });
+                dt_against_explicit_estimate: if dt > hi {
+                    "above"
+                } else if dt > lo {
+                    "within"
+                } else {
+                    "below"
+                },
+            });
+        }
         let derived = Derived {
             beta: case.channel.beta(),
             nodes: mesh.nodes.len(),
@@ -177,7 +238,7 @@ impl<'a> Resolved<'a> {
                 .lubrication_pressure_drop(case.fluid.viscosity, case.flow.mean_velocity),
             inertia,
             inertia_reason,
-            capsule,
+            capsules: capsule_derived,
         };
         Resolved {
             schema_version: SCHEMA_VERSION,

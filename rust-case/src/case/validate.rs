@@ -20,15 +20,20 @@ pub const PAPER_CHANNEL: Channel = Channel {
     length: 4.5e-3,
 };
 
-struct Checker<'a> {
+pub(super) struct Checker<'a> {
     path: &'a Path,
     text: &'a str,
 }
 
-type Checked<T> = Result<T, CaseError>;
+pub(super) type Checked<T> = Result<T, CaseError>;
 
 impl Checker<'_> {
-    fn invalid(&self, key: &str, value: String, expected: impl Into<String>) -> CaseError {
+    pub(super) fn invalid(
+        &self,
+        key: &str,
+        value: String,
+        expected: impl Into<String>,
+    ) -> CaseError {
         CaseError::at_key(
             self.path,
             self.text,
@@ -144,10 +149,10 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     };
     let fluid = fluid(&c, &raw.fluid)?;
     let flow = flow(&c, &raw.flow, &channel, &fluid)?;
-    let capsule = match &raw.capsule {
-        None => None,
-        Some(cap) => Some(capsule(&c, cap, &channel, &fluid, &flow)?),
-    };
+    let capsules = super::capsules::capsules(&c, raw.capsule.as_ref(), &channel, &fluid, &flow)?;
+    let (dx_min, _) = crate::mesh::QuadMesh::channel(&channel, &mesh).cell_size_range();
+    let invalid = |key: &str, value: String, expected: String| c.invalid(key, value, expected);
+    let contact = super::contact::contact(&invalid, raw.contact.as_ref(), &capsules, dx_min)?;
 
     let dt = c.positive("time.dt", raw.time.dt, "a time step in s")?;
     let end = c.positive("time.end", raw.time.end, "an end time in s")?;
@@ -171,13 +176,14 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
         mesh,
         fluid,
         flow,
-        capsule,
+        capsules,
+        contact,
         time: Time { dt, end },
         coupling,
         output,
     };
     super::limits::check(&case, super::limits::machine_memory())
-        .map_err(|r| c.invalid(r.key, r.value, r.expected))?;
+        .map_err(|r| c.invalid(&r.key, r.value, r.expected))?;
     Ok(case)
 }
 
@@ -215,49 +221,52 @@ fn flow(c: &Checker, f: &FlowFile, channel: &Channel, fluid: &Fluid) -> Checked<
     })
 }
 
-fn capsule(
+/// One capsule table; `prefix` names its keys in messages (`capsule` or `capsule[k]`).
+pub(super) fn capsule(
     c: &Checker,
+    prefix: &str,
     f: &CapsuleFile,
     channel: &Channel,
     fluid: &Fluid,
     flow: &Flow,
 ) -> Checked<Capsule> {
+    let k = |key: &str| format!("{prefix}.{key}");
     let nu = f.poisson_ratio.unwrap_or(0.499);
     if !(nu > -1.0 && nu < 0.5) {
         return Err(c.invalid(
-            "capsule.poisson_ratio",
+            &k("poisson_ratio"),
             show(nu),
             "a Poisson ratio ν in (−1, 0.5), the range of an isotropic elastic material \
              (positive shear and bulk moduli; 0.5 is the incompressible limit)",
         ));
     }
     let h = c.positive(
-        "capsule.thickness",
+        &k("thickness"),
         f.thickness.unwrap_or(1.0e-5),
         "a membrane thickness h in m",
     )?;
     let alpha = c.non_negative(
-        "capsule.pre_inflation",
+        &k("pre_inflation"),
         f.pre_inflation.unwrap_or(0.1),
         "a pre-inflation α = a/a0 − 1",
     )?;
     let points = c.count(
-        "capsule.points",
+        &k("points"),
         f.points.unwrap_or(238),
         8,
         "Lagrangian points on the half membrane",
     )?;
 
     let (radius_ratio, radius) = match c.exactly_one(
-        ("capsule.radius_ratio", f.radius_ratio),
-        ("capsule.radius", f.radius),
+        (&k("radius_ratio"), f.radius_ratio),
+        (&k("radius"), f.radius),
     )? {
         Alternative::First(r) => {
-            let r = c.positive("capsule.radius_ratio", r, "a radius ratio ā = a/H0")?;
+            let r = c.positive(&k("radius_ratio"), r, "a radius ratio ā = a/H0")?;
             (r, r * channel.h0)
         }
         Alternative::Second(a) => {
-            let a = c.positive("capsule.radius", a, "a capsule radius a in m")?;
+            let a = c.positive(&k("radius"), a, "a capsule radius a in m")?;
             (a / channel.h0, a)
         }
     };
@@ -265,12 +274,12 @@ fn capsule(
     // G_s = E h/(2(1+ν)) and Ca_s = μV̄/G_s.
     let mu_v = fluid.viscosity * flow.mean_velocity;
     let (capillary_number, shear_modulus, youngs_modulus) = match c.exactly_one(
-        ("capsule.capillary_number", f.capillary_number),
-        ("capsule.youngs_modulus", f.youngs_modulus),
+        (&k("capillary_number"), f.capillary_number),
+        (&k("youngs_modulus"), f.youngs_modulus),
     )? {
         Alternative::First(ca) => {
             let ca = c.positive(
-                "capsule.capillary_number",
+                &k("capillary_number"),
                 ca,
                 "a surface capillary number Ca_s = μV̄/G_s",
             )?;
@@ -278,7 +287,7 @@ fn capsule(
             (ca, gs, 2.0 * (1.0 + nu) * gs / h)
         }
         Alternative::Second(e) => {
-            let e = c.positive("capsule.youngs_modulus", e, "a Young's modulus E in Pa")?;
+            let e = c.positive(&k("youngs_modulus"), e, "a Young's modulus E in Pa")?;
             let gs = e * h / (2.0 * (1.0 + nu));
             (mu_v / gs, gs, e)
         }
@@ -290,7 +299,16 @@ fn capsule(
     } else {
         " (the default, L/6)"
     };
-    let key = "capsule.centre_x";
+    let centre_y = f.centre_y.unwrap_or(0.0);
+    if centre_y != 0.0 {
+        return Err(c.invalid(
+            &k("centre_y"),
+            show(centre_y),
+            "0: a capsule on the axis (a half ring in the half domain); a capsule off the axis \
+             needs the full channel (a closed ring, both walls), which is not built yet",
+        ));
+    }
+    let key = &k("centre_x");
     if !centre_x.is_finite() || centre_x - radius <= 0.0 {
         return Err(c.invalid(
             key,
@@ -331,13 +349,13 @@ fn capsule(
     let skalak_c = f.skalak_c.unwrap_or(1.0);
     if !(skalak_c.is_finite() && skalak_c > -0.5) {
         return Err(c.invalid(
-            "capsule.skalak_c",
+            &k("skalak_c"),
             show(skalak_c),
             "Skalak's constant C > −1/2 (the area-dilation modulus G_s(1+2C) must be positive)",
         ));
     }
     let bending_modulus = c.non_negative(
-        "capsule.bending_modulus",
+        &k("bending_modulus"),
         f.bending_modulus.unwrap_or(0.0),
         "a bending modulus κ in N·m",
     )?;
@@ -363,6 +381,7 @@ fn capsule(
         line_stiffness: stiffness * h,
         points,
         centre_x,
+        centre_y,
         area_correction: f.area_correction.unwrap_or(false),
         law,
         skalak_c,

@@ -137,7 +137,7 @@ impl Drop for Server {
 /// The half membrane of the case at rest and its pre-stress forces (ring of line tension
 /// `T0·h`: `2 T0 h sin(Δθ/2)` inward per node, half at the two axis nodes).
 pub fn capsule_points(case: &Case, n: usize) -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>) {
-    let c = case.capsule.as_ref().unwrap();
+    let c = case.capsules.first().unwrap();
     let dtheta = std::f64::consts::PI / (n - 1) as f64;
     let line_tension = c.pre_stress * c.thickness;
     (0..n)

@@ -34,6 +34,7 @@ pub fn paper_capsule() -> Capsule {
         line_stiffness: youngs_modulus * h / (1.0 - nu * nu),
         points: 238,
         centre_x: 0.75e-3,
+        centre_y: 0.0,
         area_correction: false,
         law: capsule_case::case::MembraneLaw::Hookean,
         skalak_c: 1.0,
