@@ -220,6 +220,34 @@ def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_
     assert_no_orphans(private_tmp)
 
 
+def test_cross_check_of_the_capsule_train_ci_case(capsule_bin, private_tmp, tmp_path):
+    """The CI-sized train (cases/ci/train.toml): two capsules whose contact repulsion acts
+    from the first step; it is the membrane's, so both fluids follow it to rounding, and both
+    runs carry the per-capsule columns and summaries."""
+    import csv
+
+    case = REPO / "cases" / "ci" / "train.toml"
+    out = tmp_path / "cc"
+    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
+                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
+                         timeout=180)
+    assert run.returncode == 0, run.stdout + run.stderr
+    report = json.loads((out / "cross_check.json").read_text())
+    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
+    assert report["passed"]
+    for which in ("rust", "fenicsx"):
+        summary = read_summary(out / which)
+        assert len(summary["settings"]["capsules"]) == 2 and len(summary["capsules"]) == 2
+        rows = list(csv.DictReader(open(out / which / "timeseries.csv")))
+        gap = [float(r["c2_rear_x_m"]) - float(r["c1_front_x_m"]) for r in rows]
+        # the 30 µm gap is inside the 55.6 µm range: the capsules are pushed apart
+        assert abs(gap[0] - 30e-6) < 1e-9 and gap[-1] > gap[0], gap
+        total = sum(float(rows[-1][f"c{k}_area_m2"]) for k in (1, 2))
+        assert abs(total - float(rows[-1]["area_m2"])) <= 1e-15 * total
+    assert_no_orphans(private_tmp)
+
+
 def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_path):
     out = tmp_path / "cc"
     run = subprocess.run([capsule_bin, "cross-check", CI_CASE, "--out", out, "--quiet",
