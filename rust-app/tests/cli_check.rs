@@ -251,7 +251,7 @@ fn check_prints_the_membrane_law_and_the_bending_modulus() {
     let o = capsule(&["check", "cases/scenes/bending.toml", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).expect("valid JSON");
-    assert_eq!(j["schema_version"], 2);
+    assert_eq!(j["schema_version"], 3);
     assert_eq!(j["capsules"][0]["law"], "hookean");
     assert_eq!(j["capsules"][0]["bending_modulus"], 1e-13);
     let d = &j["derived"]["capsules"][0];
@@ -309,4 +309,36 @@ fn bad_membrane_law_keys_exit_2_naming_key_value_and_expectation() {
         assert_rejected(&o, name, key, value);
         assert!(stderr(&o).contains(expected), "{}", stderr(&o));
     }
+}
+
+#[test]
+fn check_shows_every_capsule_of_a_train_and_the_contact_and_json_carries_them() {
+    let o = capsule(&["check", "cases/scenes/train.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for k in 1..=3 {
+        assert!(
+            text.contains(&format!("capsule {k} of 3 ([[capsule]])")),
+            "{text}"
+        );
+    }
+    for x in ["x_c = 0.8000 mm", "x_c = 2.000 mm", "x_c = 3.200 mm"] {
+        assert!(text.contains(x), "{x}\n{text}");
+    }
+    assert!(text.contains("contact (docs/PHYSICS.md §10)") && text.contains("harmonic"));
+    assert!(text.contains("gap to the nearest other capsule"));
+    let o = capsule(&["check", "cases/scenes/train.toml", "--json"]);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["schema_version"], 3);
+    let xs: Vec<f64> = j["capsules"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["centre_x"].as_f64().unwrap())
+        .collect();
+    assert_eq!(xs, [0.8e-3, 2.0e-3, 3.2e-3]);
+    assert_eq!(j["derived"]["capsules"].as_array().unwrap().len(), 3);
+    assert_eq!(j["contact"]["model"], "harmonic");
+    let range = j["contact"]["range"].as_f64().unwrap();
+    assert_eq!(range, j["derived"]["cell_size_m"][0].as_f64().unwrap());
 }

@@ -221,3 +221,89 @@ fn eighty_malformed_cases_each_exit_2_naming_the_key_within_a_second() {
         }
     }
 }
+
+#[test]
+fn malformed_capsule_trains_and_contacts_exit_2_naming_the_key() {
+    let base = std::fs::read_to_string(repo("cases/ci/train.toml")).unwrap();
+    let second = "centre_x = 1.43e-3";
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "off the axis",
+            variant(&base, second, "centre_x = 1.43e-3\ncentre_y = 1e-4"),
+            "capsule[2].centre_y",
+        ),
+        (
+            "overlapping",
+            variant(&base, second, "centre_x = 1.2e-3"),
+            "capsule[2].centre_x",
+        ),
+        (
+            "through the outlet",
+            variant(&base, second, "centre_x = 5.9e-3"),
+            "capsule[2].centre_x",
+        ),
+        (
+            "an unknown key in the second table",
+            variant(&base, second, "centre_x = 1.43e-3\ncentre_z = 0.0"),
+            "centre_z",
+        ),
+        (
+            "too few points",
+            variant(
+                &base,
+                "points = 40\ncentre_x = 1.43e-3",
+                "points = 3\ncentre_x = 1.43e-3",
+            ),
+            "capsule[2].points",
+        ),
+        (
+            "a negative range",
+            variant(&base, "[time]", "[contact]\nrange = -1e-5\n\n[time]"),
+            "contact.range",
+        ),
+        (
+            "a zero strength",
+            variant(&base, "[time]", "[contact]\nstrength = 0.0\n\n[time]"),
+            "contact.strength",
+        ),
+        (
+            "an unknown model",
+            variant(&base, "[time]", "[contact]\nmodel = \"morse\"\n\n[time]"),
+            "contact.model",
+        ),
+        (
+            "a string range",
+            variant(&base, "[time]", "[contact]\nrange = \"one cell\"\n\n[time]"),
+            "contact.range",
+        ),
+    ];
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("malformed_trains");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let run_dir = dir.join("run");
+    for (k, (what, text, key)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad_{k:02}.toml"));
+        std::fs::write(&path, text).unwrap();
+        for sub in ["check", "run"] {
+            let mut command = Command::new(env!("CARGO_BIN_EXE_capsule"));
+            command.arg(sub).arg(&path);
+            if sub == "run" {
+                command.arg("--out").arg(&run_dir);
+            }
+            let o = command.output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{sub} {what}: {:?}\n{err}",
+                o.status
+            );
+            assert!(err.contains(key), "{sub} {what}: `{key}` not named:\n{err}");
+            assert!(
+                err.contains(path.to_str().unwrap()),
+                "{sub} {what}: no file:\n{err}"
+            );
+            assert!(!err.contains("panicked"), "{sub} {what}: a panic\n{err}");
+        }
+    }
+}
