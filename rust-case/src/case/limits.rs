@@ -180,7 +180,7 @@ pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
     for (k, c) in case.capsules.iter().enumerate() {
         if c.points > MAX_POINTS {
             return refuse(
-                &points_key(k),
+                points_key(k),
                 c.points,
                 format!("at most {MAX_POINTS} membrane points"),
             );
@@ -190,7 +190,7 @@ pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
     if let (Some(memory), Some(last)) = (memory, case.capsules.len().checked_sub(1)) {
         if e.coupling_bytes > 0.25 * memory {
             return refuse(
-                &points_key(last),
+                points_key(last),
                 case.capsules[last].points,
                 format!(
                     "fewer points with coupling.scheme = \"iqn-imvj\", whose (2N)² matrix \
