@@ -3,7 +3,8 @@
 //! (area and centroid of its pre-inflated polygon, the global columns their sum, the foremost
 //! front, the rearmost rear); two capsules driven into each other by a fluid stand-in never
 //! cross with the repulsion, and without it the run stops with the named crossing error,
-//! leaving readable outputs.
+//! leaving readable outputs; a train restarted from a checkpoint reproduces the uninterrupted
+//! run bit for bit.
 
 use capsule::run::{run_case, RunError};
 use capsule_case::case::Case;
@@ -315,5 +316,75 @@ fn driven_capsules_never_cross_with_the_repulsion_and_stop_the_run_without() {
     // the rows up to the step before the crossing are there and readable
     let (_, rows) = series(&out);
     assert_eq!(rows.len(), *step);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_train_restarted_from_its_checkpoint_reproduces_the_uninterrupted_run() {
+    let dir = tmp("restart");
+    let text = std::fs::read_to_string(repo("cases/ci/train.toml"))
+        .unwrap()
+        .replace(
+            "snapshots_every = 5",
+            "snapshots_every = 5\ncheckpoint_every = 5",
+        );
+    let case = dir.join("train.toml");
+    std::fs::write(&case, text).unwrap();
+    let (full, part) = (dir.join("full"), dir.join("part"));
+    let capsule = |args: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_capsule"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    let c = case.to_str().unwrap();
+    capsule(&[
+        "run",
+        c,
+        "--fluid",
+        "rust",
+        "--out",
+        full.to_str().unwrap(),
+        "--quiet",
+    ]);
+    capsule(&[
+        "run",
+        c,
+        "--fluid",
+        "rust",
+        "--out",
+        part.to_str().unwrap(),
+        "--quiet",
+        "--stop-after",
+        "17",
+    ]);
+    capsule(&[
+        "run",
+        c,
+        "--fluid",
+        "rust",
+        "--restart",
+        part.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(series(&full), series(&part));
+    for step in [20, 30] {
+        let f = format!("membrane/membrane_{step:06}.csv");
+        assert_eq!(
+            std::fs::read_to_string(full.join(&f)).unwrap(),
+            std::fs::read_to_string(part.join(&f)).unwrap(),
+            "{f}"
+        );
+    }
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    assert_eq!(summary(&full)["capsules"], summary(&part)["capsules"]);
+    assert_eq!(summary(&part)["complete"], true);
     let _ = std::fs::remove_dir_all(&dir);
 }
