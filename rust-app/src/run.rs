@@ -443,6 +443,23 @@ fn time_loop(
         mut log,
     } = state;
     let throats = capsules::throats(&case.channel);
+    if summary.capsules.len() != membrane.rings.len() {
+        // A checkpoint written before summaries had per-capsule entries: one capsule's entry
+        // from its state now and the area at t = 0 the checkpoint kept.
+        let rows = capsules::measure(&membrane, &x);
+        if rows.len() != 1 {
+            return Err(RunError::BadCheckpoint {
+                path: out_dir.join(checkpoint::CHECKPOINT_DIR),
+                reason: format!(
+                    "its summary has {} per-capsule entries for the case's {} capsules",
+                    summary.capsules.len(),
+                    rows.len()
+                ),
+            });
+        }
+        summary.capsules = capsules::CapsuleSummary::initial(&rows);
+        summary.capsules[0].initial_area_m2 = area0;
+    }
     let (dt, end) = (case.time.dt, case.time.end);
     let snapshots = out_dir.join("membrane");
     let mut last_print = Instant::now();

@@ -150,9 +150,6 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     let fluid = fluid(&c, &raw.fluid)?;
     let flow = flow(&c, &raw.flow, &channel, &fluid)?;
     let capsules = super::capsules::capsules(&c, raw.capsule.as_ref(), &channel, &fluid, &flow)?;
-    let (dx_min, _) = crate::mesh::QuadMesh::channel(&channel, &mesh).cell_size_range();
-    let invalid = |key: &str, value: String, expected: String| c.invalid(key, value, expected);
-    let contact = super::contact::contact(&invalid, raw.contact.as_ref(), &capsules, dx_min)?;
 
     let dt = c.positive("time.dt", raw.time.dt, "a time step in s")?;
     let end = c.positive("time.end", raw.time.end, "an end time in s")?;
@@ -177,14 +174,19 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
         fluid,
         flow,
         capsules,
-        contact,
+        contact: None,
         time: Time { dt, end },
         coupling,
         output,
     };
     super::limits::check(&case, super::limits::machine_memory())
         .map_err(|r| c.invalid(&r.key, r.value, r.expected))?;
-    Ok(case)
+    // After the limits: the defaults need the mesh's smallest cell, and a mesh the limits
+    // refuse must not be built.
+    let (dx_min, _) = case.quad_mesh().cell_size_range();
+    let invalid = |key: &str, value: String, expected: String| c.invalid(key, value, expected);
+    let contact = super::contact::contact(&invalid, raw.contact.as_ref(), &case.capsules, dx_min)?;
+    Ok(Case { contact, ..case })
 }
 
 fn fluid(c: &Checker, f: &FluidFile) -> Checked<Fluid> {
