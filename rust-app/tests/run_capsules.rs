@@ -388,3 +388,54 @@ fn a_train_restarted_from_its_checkpoint_reproduces_the_uninterrupted_run() {
     assert_eq!(summary(&part)["complete"], true);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn each_capsule_passage_through_the_throat_is_timed_from_its_own_front_and_rear() {
+    use capsule_coupling::fluid::fake::{FakeFluid, FakeFluidParams};
+    let dir = tmp("passages");
+    // Two small capsules (a = 0.5·H0) carried rigidly at U through the paper's channel
+    // (throat at L/2 = 2.25 mm), never near the wall: a constant fake pressure.
+    let text = "[mesh]\nnx = 81\nny = 9\n[fluid]\ndensity = 1000.0\nviscosity = 1e-3\n\
+                [flow]\nreynolds = 1.0\ninitial = \"steady\"\n\
+                [[capsule]]\nradius_ratio = 0.5\ncapillary_number = 0.06\npoints = 30\ncentre_x = 0.75e-3\n\
+                [[capsule]]\nradius_ratio = 0.5\ncapillary_number = 0.06\npoints = 30\ncentre_x = 1.25e-3\n\
+                [time]\ndt = 1e-3\nend = 0.4\n[output]\nfields_every = 0\nsnapshots_every = 0\n";
+    let path = dir.join("passages.toml");
+    std::fs::write(&path, text).unwrap();
+    let case = Case::from_file(&path).unwrap();
+    let u = 5e-3;
+    let mut fluid = FakeFluid::new(FakeFluidParams {
+        translation: Vector2::new(u, 0.0),
+        mobility: 0.0,
+        single_phase_pressure: 0.25,
+        pressure_per_force: 1e3,
+        startup: None,
+    });
+    let s = run_case(&case, &mut fluid, &dir.join("run"), false).unwrap();
+    let xt = 2.25e-3;
+    for (k, c) in case.capsules.iter().enumerate() {
+        let p = &s.capsules[k].passages;
+        assert_eq!(p.len(), 1, "capsule {k}: {p:?}");
+        assert_eq!(p[0].throat_x_m, xt);
+        // The first step at which the front has reached the throat, the first at which the
+        // rear has passed it.
+        let enter = (xt - c.centre_x - c.radius) / u;
+        let leave = (xt - c.centre_x + c.radius) / u;
+        let (te, tl) = (p[0].entered_t_s, p[0].left_t_s.unwrap());
+        assert!(
+            te >= enter - 1e-9 && te < enter + 1e-3 + 1e-9,
+            "capsule {k}: {te} vs {enter}"
+        );
+        assert!(
+            tl >= leave - 1e-9 && tl < leave + 1e-3 + 1e-9,
+            "capsule {k}: {tl} vs {leave}"
+        );
+        let peak = p[0].peak_pressure_pa.unwrap();
+        assert!((peak - s.peak_pressure_pa.unwrap()).abs() < 1e-12, "{peak}");
+        let t_peak = p[0].peak_time_s.unwrap();
+        assert!(t_peak >= te && t_peak < tl);
+    }
+    // the rear capsule enters after the front one has
+    assert!(s.capsules[0].passages[0].entered_t_s > s.capsules[1].passages[0].entered_t_s + 0.09);
+    let _ = std::fs::remove_dir_all(&dir);
+}
