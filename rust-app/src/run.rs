@@ -34,7 +34,7 @@ pub mod summary;
 use capsule_case::case::{Case, InitialFlow};
 use capsule_coupling::fluid::{FluidError, FluidSolver};
 use capsule_coupling::Coupler;
-use capsule_membrane::{try_correct_area, MembraneSet};
+use capsule_membrane::MembraneSet;
 use nalgebra::Vector2;
 use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
 use std::path::{Path, PathBuf};
@@ -238,29 +238,17 @@ fn series_row(
     step_wall: f64,
 ) -> TimeseriesRow {
     let rows = capsules::measure(membrane, x);
-    let sum = |f: fn(&capsules::CapsuleRow) -> f64| {
-        if rows.len() == 1 {
-            f(&rows[0])
-        } else {
-            rows.iter().map(f).sum()
-        }
-    };
+    let all = capsules::Totals::of(&rows);
     TimeseriesRow {
         step,
         t,
         dt,
         inlet_pressure: p,
-        area: sum(|r| r.area),
-        perimeter: sum(|r| r.perimeter),
-        front_x: rows
-            .iter()
-            .map(|r| r.front_x)
-            .fold(f64::NEG_INFINITY, f64::max),
-        rear_x: rows.iter().map(|r| r.rear_x).fold(f64::INFINITY, f64::min),
-        max_tension: rows
-            .iter()
-            .map(|r| r.max_tension)
-            .fold(f64::NEG_INFINITY, f64::max),
+        area: all.area,
+        perimeter: all.perimeter,
+        front_x: all.front_x,
+        rear_x: all.rear_x,
+        max_tension: all.max_tension,
         coupling_iterations: iterations,
         residual,
         step_wall,
@@ -443,23 +431,12 @@ fn time_loop(
         mut log,
     } = state;
     let throats = capsules::throats(&case.channel);
-    if summary.capsules.len() != membrane.rings.len() {
-        // A checkpoint written before summaries had per-capsule entries: one capsule's entry
-        // from its state now and the area at t = 0 the checkpoint kept.
-        let rows = capsules::measure(&membrane, &x);
-        if rows.len() != 1 {
-            return Err(RunError::BadCheckpoint {
-                path: out_dir.join(checkpoint::CHECKPOINT_DIR),
-                reason: format!(
-                    "its summary has {} per-capsule entries for the case's {} capsules",
-                    summary.capsules.len(),
-                    rows.len()
-                ),
-            });
+    capsules::complete_summaries(summary, &membrane, &x, area0).map_err(|reason| {
+        RunError::BadCheckpoint {
+            path: out_dir.join(checkpoint::CHECKPOINT_DIR),
+            reason,
         }
-        summary.capsules = capsules::CapsuleSummary::initial(&rows);
-        summary.capsules[0].initial_area_m2 = area0;
-    }
+    })?;
     let (dt, end) = (case.time.dt, case.time.end);
     let snapshots = out_dir.join("membrane");
     let mut last_print = Instant::now();
@@ -506,27 +483,7 @@ fn time_loop(
         summary.rejected_steps += report.rejected.len();
         t = snap_to_grid(t + report.dt, dt, end);
         x = report.outcome.positions;
-        for ((c, range), s) in case
-            .capsules
-            .iter()
-            .zip(membrane.ranges())
-            .zip(&summary.capsules)
-        {
-            if c.area_correction {
-                let corrected = try_correct_area(&x[range.clone()], s.initial_area_m2)
-                    .map_err(|source| RunError::Membrane { step, t, source })?;
-                x[range].copy_from_slice(&corrected);
-            }
-        }
-        if let Some((a, b, point)) = membrane.crossing(&x) {
-            return Err(RunError::Crossed {
-                step,
-                t,
-                first: a + 1,
-                second: b + 1,
-                point: [point.x, point.y],
-            });
-        }
+        capsules::after_step(case, &membrane, &mut x, &summary.capsules, step, t)?;
         let p = report.outcome.inlet_pressure;
         let (iterations, residual) = (report.outcome.iterations, report.outcome.residual);
         let r = series_row(

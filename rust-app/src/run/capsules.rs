@@ -1,4 +1,6 @@
-//! Per-capsule outputs of a run with several capsules: the columns each capsule adds to
+//! The capsules of a run: the global `timeseries.csv` columns of all of them together
+//! ([`Totals`]), each capsule's area correction and the crossing check after a step
+//! ([`after_step`]), and the per-capsule outputs: the columns each capsule adds to
 //! `timeseries.csv` (centroid, front, rear, area, perimeter, largest tension) and its entry
 //! in `summary.json` `capsules` (the same at the last step, its area drift, its largest
 //! tension, and the peak of the inlet pressure `ΔP` during each of its passages through each
@@ -10,10 +12,12 @@
 //! of that window past the start-up exclusion (`startup_excluded_until_s`, as for the global
 //! peak). A passage still under way when the run stops has `left_t_s` null.
 
-use super::summary::AreaDrift;
+use super::summary::{AreaDrift, Summary};
+use super::RunError;
+use capsule_case::case::Case;
 use capsule_case::channel::Channel;
 use capsule_membrane::{
-    centroid, enclosed_area, front_x, max_tension, perimeter, rear_x, MembraneSet,
+    centroid, enclosed_area, front_x, max_tension, perimeter, rear_x, try_correct_area, MembraneSet,
 };
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -43,6 +47,89 @@ pub fn measure(set: &MembraneSet, x: &[Vector2<f64>]) -> Vec<CapsuleRow> {
             max_tension: max_tension(m, xr),
         })
         .collect()
+}
+
+/// The global `timeseries.csv` columns: all the capsules together (with one, its own
+/// numbers, bit for bit as before there were several).
+pub struct Totals {
+    /// Summed areas and perimeters (m², m).
+    pub area: f64,
+    pub perimeter: f64,
+    /// The foremost front, the rearmost rear (m), the largest tension (Pa).
+    pub front_x: f64,
+    pub rear_x: f64,
+    pub max_tension: f64,
+}
+
+impl Totals {
+    pub fn of(rows: &[CapsuleRow]) -> Totals {
+        let sum = |f: fn(&CapsuleRow) -> f64| match rows {
+            [one] => f(one),
+            _ => rows.iter().map(f).sum(),
+        };
+        let max = |f: fn(&CapsuleRow) -> f64| rows.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+        Totals {
+            area: sum(|r| r.area),
+            perimeter: sum(|r| r.perimeter),
+            front_x: max(|r| r.front_x),
+            rear_x: rows.iter().map(|r| r.rear_x).fold(f64::INFINITY, f64::min),
+            max_tension: max(|r| r.max_tension),
+        }
+    }
+}
+
+/// After an accepted step at positions `x`: each capsule's optional area correction (to its
+/// own area at t = 0), then the crossing check (docs/PHYSICS.md §10), a named error.
+pub fn after_step(
+    case: &Case,
+    membrane: &MembraneSet,
+    x: &mut [Vector2<f64>],
+    summaries: &[CapsuleSummary],
+    step: usize,
+    t: f64,
+) -> Result<(), RunError> {
+    for ((c, range), s) in case.capsules.iter().zip(membrane.ranges()).zip(summaries) {
+        if c.area_correction {
+            let corrected = try_correct_area(&x[range.clone()], s.initial_area_m2)
+                .map_err(|source| RunError::Membrane { step, t, source })?;
+            x[range].copy_from_slice(&corrected);
+        }
+    }
+    match membrane.crossing(x) {
+        Some((a, b, point)) => Err(RunError::Crossed {
+            step,
+            t,
+            first: a + 1,
+            second: b + 1,
+            point: [point.x, point.y],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A summary restored from a checkpoint written before summaries had per-capsule entries:
+/// the one capsule's entry from its state now and the area at t = 0 the checkpoint kept
+/// (`area0`); several capsules without entries cannot be restored.
+pub fn complete_summaries(
+    summary: &mut Summary,
+    membrane: &MembraneSet,
+    x: &[Vector2<f64>],
+    area0: f64,
+) -> Result<(), String> {
+    if summary.capsules.len() == membrane.rings.len() {
+        return Ok(());
+    }
+    let rows = measure(membrane, x);
+    if rows.len() != 1 {
+        return Err(format!(
+            "its summary has {} per-capsule entries for the case's {} capsules",
+            summary.capsules.len(),
+            rows.len()
+        ));
+    }
+    summary.capsules = CapsuleSummary::initial(&rows);
+    summary.capsules[0].initial_area_m2 = area0;
+    Ok(())
 }
 
 /// The `timeseries.csv` columns of `count` capsules (k from 1), after the global ones.
