@@ -114,10 +114,11 @@ impl Channel {
     }
 
     /// Where the throats are: the local minima of `H` inside `(0, L)`, in increasing `x`
-    /// (the cosine's at `(k + ½)ℓ`; a table's at the rows that are lower than the row
-    /// before and not higher than the row after).
+    /// (the cosine's at `(k + ½)ℓ`, none when it is straight, `H0 = Hs`; a table's at the
+    /// rows that are lower than the row before and not higher than the row after).
     pub fn throats(&self) -> Vec<f64> {
         match &self.profile {
+            Profile::Cosine { .. } if self.h0 >= self.hs => Vec::new(),
             Profile::Cosine { throats } => (0..*throats)
                 .map(|k| (k as f64 + 0.5) * self.period())
                 .collect(),

@@ -82,7 +82,7 @@ fn throats_repeat_the_cosine_over_the_length() {
         assert!((ch.height(*x) - 0.215e-3).abs() < 1e-18);
     }
     // The default capsule sits at ℓ/6, upstream of the first throat, not at L/6 (a throat).
-    assert!((case.capsule.unwrap().centre_x - l / 18.0).abs() < 1e-15);
+    assert!((case.capsules[0].centre_x - l / 18.0).abs() < 1e-15);
 }
 
 #[test]
