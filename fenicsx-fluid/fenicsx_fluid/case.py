@@ -24,7 +24,7 @@ from typing import Optional
 
 #: The schema version of the resolved case JSON this module reads (Rust:
 #: ``capsule_case::case::resolved::SCHEMA_VERSION``).
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 
 class CaseError(ValueError):
@@ -49,12 +49,15 @@ class Profile:
 
 @dataclass(frozen=True)
 class Channel:
-    """The half channel (m): ``hs`` = H(0), ``h0`` = min H, ``length`` L, and the wall."""
+    """The channel (m): ``hs`` = H(0), ``h0`` = min H, ``length`` L, the wall, and
+    ``domain`` as written in the case (``auto``, ``half`` or ``full``; the solvers use
+    ``derived.domain``)."""
 
     hs: float
     h0: float
     length: float
     profile: Profile
+    domain: str
 
     @property
     def period(self):
@@ -206,6 +209,9 @@ class Derived:
     #: The inertia the solvers use (``auto`` resolved by Rust's rule).
     inertia: str
     inertia_reason: str
+    #: The simulated domain, ``half`` or ``full`` (``channel.domain`` resolved by Rust).
+    domain: str
+    domain_reason: str
     capsule: Optional[CapsuleDerived]
 
 
@@ -226,6 +232,11 @@ class Case:
     warnings: tuple
     #: The JSON text the records were read from (what a server is configured with).
     text: str = ""
+
+    @property
+    def domain(self) -> str:
+        """The resolved domain (``derived.domain``): ``half`` or ``full``."""
+        return self.derived.domain
 
     @property
     def inertia(self) -> str:

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 
 mod clearance;
 mod display;
+mod domain;
 mod error;
 pub mod file;
 pub mod limits;
@@ -236,7 +237,7 @@ impl CouplingScheme {
 pub struct MeshSpec {
     /// Cells along x.
     pub nx: usize,
-    /// Cells across the half channel.
+    /// Cells between the axis and the wall (the full channel has `2·ny` rows).
     pub ny: usize,
 }
 
@@ -386,9 +387,11 @@ impl Case {
         validate::validate(raw, path, text)
     }
 
-    /// The structured quad mesh of the case (docs/ARCHITECTURE.md, "The mesh").
+    /// The structured quad mesh of the case's resolved domain (docs/ARCHITECTURE.md, "The
+    /// mesh"; [`Case::resolved_domain`]).
     pub fn quad_mesh(&self) -> QuadMesh {
-        QuadMesh::channel(&self.channel, &self.mesh)
+        let channel = self.channel.clone().with_domain(self.resolved_domain().0);
+        QuadMesh::channel(&channel, &self.mesh)
     }
 
     /// Viscous diffusion time across the half channel, `ρHs²/μ` (s); 0.25 s in the seed.

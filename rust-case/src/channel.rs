@@ -1,8 +1,9 @@
 //! The constricted channel: its wall `y = H(x)` and the lubrication estimate of the
 //! single-phase inlet pressure used as a sanity check.
 //!
-//! The simulated domain is the upper half `0 ≤ y ≤ H(x)`, `0 ≤ x ≤ L`; `y = 0` is the
-//! symmetry plane. The wall is one of ([`Profile`]):
+//! The simulated domain is the upper half `0 ≤ y ≤ H(x)`, `0 ≤ x ≤ L`, with `y = 0` the
+//! symmetry plane, or the full channel `−H(x) ≤ y ≤ H(x)` ([`Domain`], `channel.domain`).
+//! The wall is one of ([`Profile`]):
 //! - the paper's cosine (Eq. 1), `H(x) = Hs/2 [(1+β) + (1−β) cos(2πx/ℓ)]`, `β = H0/Hs`,
 //!   repeated `throats` times over the channel (period `ℓ = L/throats`; one throat, `ℓ = L`,
 //!   is Eq. 1 itself): a periodic series of pore throats;
@@ -17,8 +18,10 @@
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+mod domain;
 mod wall_table;
 
+pub use domain::Domain;
 pub use wall_table::{WallTable, WallTableError};
 
 /// Geometry of the half channel (lengths in metres).
@@ -32,6 +35,9 @@ pub struct Channel {
     pub length: f64,
     /// The shape of the wall.
     pub profile: Profile,
+    /// The simulated part: the half channel (the constructors' choice) or the full one.
+    #[serde(default)]
+    pub domain: Domain,
 }
 
 /// The shape of the wall `H(x)`.
@@ -52,6 +58,7 @@ impl Channel {
             h0,
             length,
             profile: Profile::Cosine { throats },
+            domain: Domain::Half,
         }
     }
 
@@ -66,7 +73,14 @@ impl Channel {
             h0,
             length,
             profile: Profile::Table(table),
+            domain: Domain::Half,
         })
+    }
+
+    /// The same wall with `domain`.
+    pub fn with_domain(mut self, domain: Domain) -> Self {
+        self.domain = domain;
+        self
     }
 
     /// Constriction ratio `β = H0/Hs`.

@@ -1,14 +1,18 @@
-//! The one mesh both fluid solvers use: the structured mapped quad mesh of the half channel
-//! (docs/ARCHITECTURE.md, "The mesh").
+//! The one mesh both fluid solvers use: the structured mapped quad mesh of the half or the
+//! full channel (docs/ARCHITECTURE.md, "The mesh").
 //!
-//! Node `(i, j)` sits at `x_i = i·L/nx`, `y_j = (j/ny)·H(x_i)` with `H` the wall (Eq. 1 or
-//! another profile, `crate::channel`).
+//! `ny` is always the number of cells between the axis and the wall. In the half channel
+//! node `(i, j)`, `0 ≤ j ≤ ny`, sits at `x_i = i·L/nx`, `y_j = (j/ny)·H(x_i)` with `H` the
+//! wall (Eq. 1 or another profile, `crate::channel`); in the full channel there are
+//! `2·ny` rows and node `(i, j)`, `0 ≤ j ≤ 2ny`, sits at `y_j = ((j − ny)/ny)·H(x_i)`: the half
+//! mesh (rows `ny..2ny`) and its mirror image (rows `0..ny`), node `(i, ny − k)` at exactly
+//! `−y` of node `(i, ny + k)`.
 //! The geometry is bilinear: cell edges are straight chords, so higher-order nodes lie on the
 //! chords, not on the cosine. Boundary facets are listed by walking the boundary of the
 //! structured grid, never found by a geometric predicate on the wall (docs/PHYSICS.md §4).
 
 use crate::case::MeshSpec;
-use crate::channel::Channel;
+use crate::channel::{Channel, Domain};
 use serde::Serialize;
 
 pub mod checksum;
@@ -26,9 +30,9 @@ pub enum FacetMarker {
     Inlet = 1,
     /// x = L, `n·∇u = 0`, p = 0 (Eq. 13).
     Outlet = 2,
-    /// y = H(x), no slip.
+    /// y = H(x) (and y = −H(x) in the full channel), no slip.
     Wall = 3,
-    /// y = 0, v = 0 and zero tangential stress (Eq. 14).
+    /// y = 0, v = 0 and zero tangential stress (Eq. 14); the half channel only.
     Symmetry = 4,
 }
 
@@ -63,10 +67,12 @@ pub struct Location {
 /// The structured mapped quad mesh. Lengths in metres.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QuadMesh {
+    /// The channel, its `domain` resolved (`Half` or `Full`, never `Auto`).
     pub channel: Channel,
     pub nx: usize,
+    /// Cells between the axis and the wall; the mesh has [`QuadMesh::rows`] rows.
     pub ny: usize,
-    /// Node `n = j·(nx+1) + i` at `(x_i, y_j)`.
+    /// Node `n = j·(nx+1) + i` at `(x_i, y_j)`, `0 ≤ j ≤ rows`.
     pub nodes: Vec<[f64; 2]>,
     /// Cell `c = j·nx + i`, nodes counter-clockwise from `(i, j)`.
     pub cells: Vec<[usize; 4]>,
@@ -75,19 +81,30 @@ pub struct QuadMesh {
 }
 
 impl QuadMesh {
-    /// Build the mesh of the channel with `spec.nx × spec.ny` cells.
+    /// Build the mesh of the channel's domain with `spec.nx` cells along x and `spec.ny`
+    /// between the axis and the wall (`channel.domain = Auto` meshes the half channel).
     pub fn channel(channel: &Channel, spec: &MeshSpec) -> Self {
+        let domain = channel.domain.meshed();
+        let channel = channel.clone().with_domain(domain);
         let (nx, ny) = (spec.nx, spec.ny);
+        let rows = domain.rows(ny);
+        let offset = rows - ny;
         let node = |i: usize, j: usize| j * (nx + 1) + i;
-        let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
-        for j in 0..=ny {
+        let mut nodes = Vec::with_capacity((nx + 1) * (rows + 1));
+        for j in 0..=rows {
             for i in 0..=nx {
-                let x = Self::column_x(channel, nx, i);
-                nodes.push([x, (j as f64 / ny as f64) * channel.height(x)]);
+                let x = Self::column_x(&channel, nx, i);
+                // (j − offset)/ny·H, written so that the mirror rows are exact negatives.
+                let y = if j >= offset {
+                    ((j - offset) as f64 / ny as f64) * channel.height(x)
+                } else {
+                    -(((offset - j) as f64 / ny as f64) * channel.height(x))
+                };
+                nodes.push([x, y]);
             }
         }
-        let mut cells = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
+        let mut cells = Vec::with_capacity(nx * rows);
+        for j in 0..rows {
             for i in 0..nx {
                 cells.push([
                     node(i, j),
@@ -97,28 +114,54 @@ impl QuadMesh {
                 ]);
             }
         }
-        // Walk the boundary counter-clockwise: symmetry plane, outlet, wall, inlet.
-        let mut facets = Vec::with_capacity(2 * (nx + ny));
+        // Walk the boundary counter-clockwise: bottom (the symmetry plane, or the lower wall
+        // of the full channel), outlet, wall, inlet.
+        let bottom = match domain {
+            Domain::Full => FacetMarker::Wall,
+            _ => FacetMarker::Symmetry,
+        };
+        let mut facets = Vec::with_capacity(2 * (nx + rows));
         for i in 0..nx {
-            facets.push(([node(i, 0), node(i + 1, 0)], FacetMarker::Symmetry));
+            facets.push(([node(i, 0), node(i + 1, 0)], bottom));
         }
-        for j in 0..ny {
+        for j in 0..rows {
             facets.push(([node(nx, j), node(nx, j + 1)], FacetMarker::Outlet));
         }
         for i in (0..nx).rev() {
-            facets.push(([node(i + 1, ny), node(i, ny)], FacetMarker::Wall));
+            facets.push(([node(i + 1, rows), node(i, rows)], FacetMarker::Wall));
         }
-        for j in (0..ny).rev() {
+        for j in (0..rows).rev() {
             facets.push(([node(0, j + 1), node(0, j)], FacetMarker::Inlet));
         }
         QuadMesh {
-            channel: channel.clone(),
+            channel,
             nx,
             ny,
             nodes,
             cells,
             facets,
         }
+    }
+
+    /// The simulated domain (`Half` or `Full`).
+    pub fn domain(&self) -> Domain {
+        self.channel.domain
+    }
+
+    /// Rows of cells across the domain: `ny` (half) or `2·ny` (full).
+    pub fn rows(&self) -> usize {
+        self.domain().rows(self.ny)
+    }
+
+    /// Height of the inlet, `H(0)` from the axis or the lower wall: `Hs` (half) or `2Hs`
+    /// (full). The mean inlet pressure is `(1/inlet height) ∫_inlet p dy`.
+    pub fn inlet_height(&self) -> f64 {
+        self.channel.hs * (self.rows() / self.ny) as f64
+    }
+
+    /// The row of the axis `y = 0`: 0 in the half channel, `ny` in the full one.
+    pub fn axis_row(&self) -> usize {
+        self.rows() - self.ny
     }
 
     fn column_x(channel: &Channel, nx: usize, i: usize) -> f64 {
@@ -138,21 +181,23 @@ impl QuadMesh {
     }
 
     /// The cell containing `(x, y)` and the reference coordinates there, found exactly from
-    /// the structure: vertical edges give the column, the chord height gives the row. Points
-    /// on the boundary belong to the domain; `None` outside it.
+    /// the structure: vertical edges give the column, the chord height gives the row,
+    /// `t = y·ny/Hc(x) + axis_row` (so `y < 0` is in the lower half of the full channel).
+    /// Points on the boundary belong to the domain; `None` outside it.
     pub fn locate(&self, x: f64, y: f64) -> Option<Location> {
         let l = self.channel.length;
-        if !(0.0..=l).contains(&x) || y < 0.0 {
+        if !(0.0..=l).contains(&x) || y.is_nan() {
             return None;
         }
         let s = x * self.nx as f64 / l;
         let i = (s.floor() as usize).min(self.nx - 1);
         let hc = self.chord_height(i, x);
-        let t = y * self.ny as f64 / hc;
-        if t > self.ny as f64 {
+        let t = y * self.ny as f64 / hc + self.axis_row() as f64;
+        let rows = self.rows();
+        if !(0.0..=rows as f64).contains(&t) {
             return None;
         }
-        let j = (t.floor() as usize).min(self.ny - 1);
+        let j = (t.floor() as usize).min(rows - 1);
         Some(Location {
             cell: j * self.nx + i,
             xi: s - i as f64,

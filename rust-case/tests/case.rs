@@ -89,7 +89,11 @@ fn defaults_are_those_of_case_format() {
     let case = parse(&[]).unwrap();
     assert_eq!(case.name, "test_case");
     assert_eq!(case.output.dir, PathBuf::from("results/test_case"));
-    assert_eq!(case.channel, capsule_case::case::PAPER_CHANNEL);
+    // The paper's channel, its domain left to `"auto"` (the default).
+    assert_eq!(
+        case.channel,
+        capsule_case::case::PAPER_CHANNEL.with_domain(capsule_case::channel::Domain::Auto)
+    );
     let c = case.capsule.unwrap();
     assert!(rel(c.centre_x, 4.5e-3 / 6.0) < 1e-15);
     assert_eq!(c.points, 238);
@@ -99,6 +103,7 @@ fn defaults_are_those_of_case_format() {
     );
     assert!(!c.area_correction);
     let json = serde_json::to_value(&case).unwrap();
+    assert_eq!(json["channel"]["domain"], "auto");
     assert_eq!(json["fluid"]["discretisation"], "q2-p1disc");
     assert_eq!(json["fluid"]["viscous_form"], "gradient");
     assert_eq!(json["fluid"]["inertia"], "unsteady");

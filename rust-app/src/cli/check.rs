@@ -1,6 +1,6 @@
 //! `capsule check CASE [--json]`: validate a case and print its inputs and the derived
 //! parameters of docs/PHYSICS.md §2 (V̄, G_s, E, K, a, a0, T0, T0·h, the Laplace jump T0·h/a, ...), the
-//! explicit-membrane stability estimate and the resolved inertia, as a table or as JSON.
+//! explicit-membrane stability estimate, the resolved inertia and domain, as a table or as JSON.
 //!
 //! The JSON is the resolved case of `capsule_case::case::resolved` (its `schema_version`, the
 //! validated case with every default filled in, SI units, `derived` and `warnings`): what the
@@ -101,12 +101,16 @@ impl AsTable for Resolved<'_> {
             "constriction ratio H0/Hs",
             show(d.beta),
         );
+        t.text("domain", &kebab(&d.domain), &d.domain_reason);
 
         t.section("mesh");
         t.text(
             "cells",
             &format!("{} × {}", case.mesh.nx, case.mesh.ny),
-            &format!("nx × ny: {} nodes, {} cells", d.nodes, d.cells),
+            &format!(
+                "nx × ny (ny between the axis and the wall): {} nodes, {} cells",
+                d.nodes, d.cells
+            ),
         );
         t.row(
             "Δ",

@@ -11,6 +11,7 @@ use crate::case::{
     CouplingScheme, Discretisation, Inertia, InitialFlow, MembraneLaw, Predictor, Sampling,
     Spreading, TimeScheme, ViscousForm,
 };
+use crate::channel::Domain;
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -47,6 +48,8 @@ pub struct ChannelFile {
     pub throats: Option<i64>,
     /// CSV of `x, H` (m), relative to the case file.
     pub profile_file: Option<PathBuf>,
+    /// `"auto"` (default), `"half"` or `"full"`.
+    pub domain: Option<Domain>,
 }
 
 /// `channel.profile`.

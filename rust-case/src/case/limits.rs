@@ -52,7 +52,7 @@ impl Estimate {
     pub fn of(case: &Case) -> Estimate {
         estimate(
             case.mesh.nx,
-            case.mesh.ny,
+            case.resolved_domain().0.rows(case.mesh.ny),
             case,
             case.time.end / case.time.dt,
         )
@@ -123,7 +123,8 @@ fn refuse(key: &'static str, value: impl ToString, expected: String) -> Result<(
 /// Refuse a case that cannot run (module doc); `memory`: the machine's, if known.
 pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
     let (nx, ny) = (case.mesh.nx, case.mesh.ny);
-    let cells = nx.checked_mul(ny).unwrap_or(usize::MAX);
+    let rows = case.resolved_domain().0.rows(ny);
+    let cells = nx.checked_mul(rows).unwrap_or(usize::MAX);
     let mesh_key = if nx >= ny { "mesh.nx" } else { "mesh.ny" };
     let mesh_value = if nx >= ny { nx } else { ny };
     if cells > MAX_CELLS {
@@ -131,7 +132,8 @@ pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
             mesh_key,
             mesh_value,
             format!(
-                "a mesh of at most {MAX_CELLS} cells (mesh.nx × mesh.ny = {nx} × {ny} = {cells})"
+                "a mesh of at most {MAX_CELLS} cells (mesh.nx × mesh.ny = {nx} × {ny}, {rows} \
+                 rows across: {cells} cells)"
             ),
         );
     }
@@ -154,7 +156,7 @@ pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
             ),
         );
     }
-    let e = estimate(nx, ny, case, steps);
+    let e = estimate(nx, rows, case, steps);
     if let Some(memory) = memory {
         if e.fluid_bytes > memory {
             return refuse(

@@ -1,8 +1,8 @@
 //! The resolved case: what `capsule check CASE --json` prints and what the FEniCSx fluid is
 //! configured with (protocol/README.md, `configure.case`). It is the validated [`Case`] (the
 //! keys of docs/CASE_FORMAT.md, every default filled in, SI units) plus `derived` (the
-//! derived parameters of docs/PHYSICS.md §2, the explicit-membrane stability estimate and the
-//! resolved inertia) and `warnings`, under a [`SCHEMA_VERSION`].
+//! derived parameters of docs/PHYSICS.md §2, the explicit-membrane stability estimate, the
+//! resolved inertia and the resolved domain) and `warnings`, under a [`SCHEMA_VERSION`].
 //!
 //! Rust owns the case: a reader in another language (`fenicsx_fluid.case`) takes these
 //! values as they are and refuses a JSON of another schema version, instead of validating
@@ -12,13 +12,13 @@ use super::{
     approx, distance_to_wall, show, significant, Case, CouplingScheme, Discretisation, Inertia,
     MembraneLaw, Sampling,
 };
-use crate::channel::Profile;
+use crate::channel::{Domain, Profile};
 use serde::Serialize;
 
 /// The version of the JSON layout of [`Resolved`]: bumped whenever a key is added, removed,
 /// renamed, re-typed or changes its unit or meaning (docs/CASE_FORMAT.md "The resolved
 /// case as JSON").
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// What `capsule check --json` prints.
 #[derive(Debug, Serialize)]
@@ -50,6 +50,9 @@ pub struct Derived {
     pub lubrication_pressure_pa: f64,
     pub inertia: Inertia,
     pub inertia_reason: String,
+    /// The simulated domain, `"half"` or `"full"` (`channel.domain` resolved).
+    pub domain: Domain,
+    pub domain_reason: String,
     pub capsule: Option<CapsuleDerived>,
 }
 
@@ -86,6 +89,7 @@ impl<'a> Resolved<'a> {
         let mesh = case.quad_mesh();
         let (dx_min, dx_max) = mesh.cell_size_range();
         let (inertia, inertia_reason) = case.resolved_inertia();
+        let (domain, domain_reason) = case.resolved_domain();
         let mut warnings = wall_warnings(case);
         let capsule = case.capsule.as_ref().map(|c| {
             let (lo, hi) = case.explicit_stability_dt();
@@ -178,6 +182,8 @@ impl<'a> Resolved<'a> {
                 .lubrication_pressure_drop(case.fluid.viscosity, case.flow.mean_velocity),
             inertia,
             inertia_reason,
+            domain,
+            domain_reason,
             capsule,
         };
         Resolved {

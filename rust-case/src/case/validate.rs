@@ -14,6 +14,7 @@ use crate::channel::Channel;
 use std::path::{Path, PathBuf};
 
 mod channel;
+use crate::channel::Domain;
 use channel::channel;
 
 /// The paper's channel (§3): Hs = 0.5 mm, H0 = 0.215 mm, L = 4.5 mm.
@@ -112,7 +113,7 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     }
 
     let channel = match &raw.channel {
-        None => PAPER_CHANNEL,
+        None => PAPER_CHANNEL.with_domain(Domain::Auto),
         Some(ch) => channel(&c, ch)?,
     };
 
@@ -126,6 +127,7 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
         None => None,
         Some(cap) => Some(capsule(&c, cap, &channel, &fluid, &flow)?),
     };
+    channel::domain_with_capsule(&c, channel.domain, capsule.is_some())?;
 
     let dt = c.positive("time.dt", raw.time.dt, "a time step in s")?;
     let end = c.positive("time.end", raw.time.end, "an end time in s")?;

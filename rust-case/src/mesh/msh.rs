@@ -2,7 +2,7 @@
 //!
 //! Lengths in metres. Nodes are written in the index order `n = j·(nx+1) + i` (gmsh tag
 //! `n + 1`), then the elements: the boundary lines in the order of the boundary walk
-//! (symmetry, outlet, wall, inlet) with physical = elementary tag = facet marker 1–4, then the
+//! (symmetry or lower wall, outlet, wall, inlet) with physical = elementary tag = facet marker 1–4, then the
 //! quads in the order `c = j·nx + i`, counter-clockwise, tag [`CELL_TAG`]. `$PhysicalNames`
 //! names the tags. A section `$CapsuleChannel` (module `channel_section`) holds the channel and
 //! `nx ny`, so that the file can be read back into a [`QuadMesh`]; gmsh and meshio skip
@@ -148,12 +148,13 @@ fn check_structure(path: &Path, file: &MshFile, expected: &QuadMesh) -> Result<(
         return Err(mismatch(
             path,
             format!(
-                "{} nodes and {} quads, expected {} and {} for the {nx} × {ny} mesh of \
-                 $CapsuleChannel",
+                "{} nodes and {} quads, expected {} and {} for the {nx} × {ny} mesh of the \
+                 {} channel of $CapsuleChannel",
                 file.nodes.len(),
                 file.cells.len(),
                 expected.nodes.len(),
-                expected.cells.len()
+                expected.cells.len(),
+                expected.domain().name()
             ),
         ));
     }
@@ -164,14 +165,15 @@ fn check_structure(path: &Path, file: &MshFile, expected: &QuadMesh) -> Result<(
                 path,
                 format!(
                     "node {} at ({:e}, {:e}) m, expected ({:e}, {:e}) m: node (i, j) = ({}, {}) \
-                     is not at (x_i, j/ny·H(x_i))",
+                     is not at (x_i, (j − j_axis)/ny·H(x_i)) of the {} channel",
                     n + 1,
                     a[0],
                     a[1],
                     b[0],
                     b[1],
                     n % (nx + 1),
-                    n / (nx + 1)
+                    n / (nx + 1),
+                    expected.domain().name()
                 ),
             ));
         }

@@ -4,12 +4,16 @@
 //!   required), repeated `throats` times over `length` (default 1);
 //! - `profile = "file"` or just `profile_file = "wall.csv"`: the wall from a table of
 //!   `x, H` (m), the path relative to the case file; `hs` and `h0` are then the table's
-//!   `H(0)` and `min H` and must not be given, `length` defaults to the last `x`.
+//!   `H(0)` and `min H` and must not be given, `length` defaults to the last `x`;
+//! - `domain = "auto" | "half" | "full"` (default `"auto"`, resolved by
+//!   `Case::resolved_domain`); `"full"` with a `[capsule]` is refused for now: the membrane
+//!   of the full channel is a closed ring, which is not built yet (the half channel's is the
+//!   upper half with both ends on the symmetry plane).
 
 use super::{approx, show, CaseError, CaseErrorKind, Checked, Checker};
 use crate::case::file::{ChannelFile, WallProfile};
 use crate::case::wall_file;
-use crate::channel::{Channel, WallTable};
+use crate::channel::{Channel, Domain, WallTable};
 use std::path::Path;
 
 /// More periods than this is not a channel this code can mesh.
@@ -34,11 +38,26 @@ pub(super) fn channel(c: &Checker, ch: &ChannelFile) -> Checked<Channel> {
             ))
         }
     };
-    if from_file {
+    let channel = if from_file {
         file_channel(c, ch)
     } else {
         cosine_channel(c, ch)
+    }?;
+    Ok(channel.with_domain(ch.domain.unwrap_or(Domain::Auto)))
+}
+
+/// Refuse `channel.domain = "full"` with a capsule (module doc).
+pub(super) fn domain_with_capsule(c: &Checker, domain: Domain, capsule: bool) -> Checked<()> {
+    if domain == Domain::Full && capsule {
+        return Err(c.invalid(
+            "channel.domain",
+            "\"full\"".into(),
+            "\"auto\" or \"half\" with a [capsule]: a capsule in the full channel needs the \
+             closed membrane ring (both halves of the membrane), which is not built yet; the \
+             full channel runs single-phase cases (no [capsule]) only",
+        ));
     }
+    Ok(())
 }
 
 fn cosine_channel(c: &Checker, ch: &ChannelFile) -> Checked<Channel> {

@@ -6,15 +6,20 @@
 //! hs h0 length nx ny                  the cosine of Eq. 1, one throat
 //! hs h0 length nx ny cosine N         the cosine repeated N times over the length
 //! hs h0 length nx ny table M          a wall table: then M lines `x H` and the table's file
+//! domain half|full                    the simulated domain (`ny` counts the cells between
+//!                                     the axis and the wall in both)
 //! $EndCapsuleChannel
 //! ```
+//!
+//! A file without the `domain` line (written before the full channel existed) is of the half
+//! channel.
 //!
 //! Numbers in Rust's shortest round-trip form, so a table read back is the table written.
 //! gmsh and meshio skip the section.
 
 use super::{MeshError, Parser};
 use crate::case::MeshSpec;
-use crate::channel::{Channel, Profile, WallTable};
+use crate::channel::{Channel, Domain, Profile, WallTable};
 use crate::mesh::msh::MAX_TABLE_ROWS;
 use std::fmt::Write as _;
 
@@ -35,12 +40,37 @@ pub(super) fn write(s: &mut String, c: &Channel, nx: usize, ny: usize) {
             let _ = writeln!(s, "{}", t.file.display());
         }
     }
+    let _ = writeln!(s, "domain {}", c.domain.meshed().name());
     s.push_str("$EndCapsuleChannel\n");
 }
 
 impl Parser<'_> {
     /// The section after its `$CapsuleChannel` line, up to (not including) its end line.
     pub(super) fn channel_section(&mut self) -> Result<(Channel, MeshSpec), MeshError> {
+        let (channel, spec) = self.channel_line()?;
+        Ok((channel.with_domain(self.domain_line()?), spec))
+    }
+
+    /// The optional `domain half|full` line (absent: half).
+    fn domain_line(&mut self) -> Result<Domain, MeshError> {
+        let Some(&(n, line)) = self.lines.get(self.pos) else {
+            return Ok(Domain::Half);
+        };
+        let Some(rest) = line.strip_prefix("domain") else {
+            return Ok(Domain::Half);
+        };
+        self.pos += 1;
+        match rest.trim() {
+            "half" => Ok(Domain::Half),
+            "full" => Ok(Domain::Full),
+            _ => Err(self.error(
+                Some(n),
+                format!("expected `domain half` or `domain full`, found `{line}`"),
+            )),
+        }
+    }
+
+    fn channel_line(&mut self) -> Result<(Channel, MeshSpec), MeshError> {
         let line = self.next("`hs h0 length nx ny [cosine N | table M]`")?;
         let f: Vec<&str> = line.1.split_whitespace().collect();
         let bad = |p: &Self, why: &str| {
