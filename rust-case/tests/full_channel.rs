@@ -27,8 +27,14 @@ fn the_full_mesh_is_the_half_mesh_and_its_exact_mirror_image() {
     let (nx, ny) = (24, 5);
     let half = mesh(Domain::Half, nx, ny);
     let full = mesh(Domain::Full, nx, ny);
-    assert_eq!((full.rows(), full.axis_row(), full.domain()), (2 * ny, ny, Domain::Full));
-    assert_eq!((half.rows(), half.axis_row(), half.domain()), (ny, 0, Domain::Half));
+    assert_eq!(
+        (full.rows(), full.axis_row(), full.domain()),
+        (2 * ny, ny, Domain::Full)
+    );
+    assert_eq!(
+        (half.rows(), half.axis_row(), half.domain()),
+        (ny, 0, Domain::Half)
+    );
     assert_eq!(full.nodes.len(), (nx + 1) * (2 * ny + 1));
     assert_eq!(full.cells.len(), 2 * nx * ny);
     let n = |j: usize, i: usize| j * (nx + 1) + i;
@@ -125,9 +131,14 @@ fn the_mesh_file_records_the_domain_and_reads_back() {
     let e = QuadMesh::from_msh_str(&lie, "lie.msh").unwrap_err();
     assert!(matches!(e, MeshError::Mismatch { .. }), "{e}");
     assert!(e.to_string().contains("half channel"), "{e}");
-    let bad = full.to_msh_string().replace("domain full", "domain quarter");
+    let bad = full
+        .to_msh_string()
+        .replace("domain full", "domain quarter");
     let e = QuadMesh::from_msh_str(&bad, "bad.msh").unwrap_err();
-    assert!(e.to_string().contains("`domain half` or `domain full`"), "{e}");
+    assert!(
+        e.to_string().contains("`domain half` or `domain full`"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -144,7 +155,12 @@ fn the_full_checksum_has_both_walls_and_the_mirror_sums() {
     assert!(f.sum_y.abs() < 1e-13 && f.sum_xy.abs() < 1e-12, "{f:?}");
     assert!(rel(f.sum_yy, 2.0 * h.sum_yy) < 1e-14);
     assert!(f.facet_midpoint_sum.wall[1].abs() < 1e-13);
-    assert!(rel(f.facet_midpoint_sum.wall[0], 2.0 * h.facet_midpoint_sum.wall[0]) < 1e-14);
+    assert!(
+        rel(
+            f.facet_midpoint_sum.wall[0],
+            2.0 * h.facet_midpoint_sum.wall[0]
+        ) < 1e-14
+    );
     assert!(!f.differences(&h, 1e-12).is_empty());
 }
 
@@ -172,7 +188,10 @@ fn auto_is_the_default_and_resolves_to_half_saying_why() {
     assert_eq!(case.channel.domain, Domain::Auto);
     let (d, why) = case.resolved_domain();
     assert_eq!(d, Domain::Half);
-    assert!(why.starts_with("auto:") && why.contains("capsule's centre is on the axis"), "{why}");
+    assert!(
+        why.starts_with("auto:") && why.contains("capsule's centre is on the axis"),
+        "{why}"
+    );
     assert_eq!(case.quad_mesh().domain(), Domain::Half);
     let single = parse(&with_domain("\"auto\"", false)).unwrap();
     let (d, why) = single.resolved_domain();
@@ -189,17 +208,19 @@ fn full_single_phase_is_meshed_full_and_in_the_resolved_json() {
     assert_eq!((d, why.as_str()), (Domain::Full, "as set in the case file"));
     let m = case.quad_mesh();
     assert_eq!((m.domain(), m.rows()), (Domain::Full, 2 * case.mesh.ny));
-    let json: serde_json::Value = serde_json::from_str(
-        &capsule_case::case::resolved::Resolved::new(&case).to_json(),
-    )
-    .unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&capsule_case::case::resolved::Resolved::new(&case).to_json())
+            .unwrap();
     assert_eq!(json["schema_version"], 4);
     assert_eq!(json["channel"]["domain"], "full");
     assert_eq!(json["derived"]["domain"], "full");
     assert_eq!(json["derived"]["domain_reason"], "as set in the case file");
     assert_eq!(json["derived"]["cells"], 2 * case.mesh.nx * case.mesh.ny);
     let half = parse(&with_domain("\"half\"", true)).unwrap();
-    assert_eq!(half.resolved_domain(), (Domain::Half, "as set in the case file".into()));
+    assert_eq!(
+        half.resolved_domain(),
+        (Domain::Half, "as set in the case file".into())
+    );
 }
 
 rejects!(
@@ -218,5 +239,8 @@ rejects!(
 #[test]
 fn the_refusal_says_what_is_missing() {
     let msg = error(&with_domain("\"full\"", true));
-    assert!(msg.contains("closed membrane ring") && msg.contains("not built yet"), "{msg}");
+    assert!(
+        msg.contains("closed membrane ring") && msg.contains("not built yet"),
+        "{msg}"
+    );
 }

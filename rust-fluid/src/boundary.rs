@@ -3,9 +3,12 @@
 //! selected by a geometric predicate on `y = H(x)` (docs/PHYSICS.md §4: the mid-edge nodes lie on the
 //! straight chords, not on the cosine).
 //!
-//! - inlet (x = 0, Eq. 12): `u = 3V̄/2 (1 − (y/Hs)²)`, `v = 0` at the Q2 nodes of the inlet;
-//! - wall (y = H(x)): `u = v = 0`;
-//! - symmetry (y = 0, Eq. 14): `v = 0` (the tangential stress condition is natural);
+//! - inlet (x = 0, Eq. 12): `u = 3V̄/2 (1 − (y/Hs)²)`, `v = 0` at the Q2 nodes of the inlet,
+//!   over `0 ≤ y ≤ Hs` (half channel) or `−Hs ≤ y ≤ Hs` (full channel: the same even
+//!   profile, twice the half channel's flow rate `2V̄Hs`);
+//! - wall (y = H(x), and y = −H(x) in the full channel): `u = v = 0`;
+//! - symmetry (y = 0, Eq. 14; half channel only): `v = 0` (the tangential stress condition is
+//!   natural);
 //! - outlet (x = L, Eq. 13): natural.
 //!
 //! The wall value wins at the wall corners; the inlet value wins where the inlet meets the
@@ -13,16 +16,22 @@
 
 use crate::assembly::Constraints;
 use crate::space::DofMap;
+use capsule_case::channel::Domain;
 use capsule_case::mesh::FacetMarker;
 
-/// The Q2 lattice nodes on the facets with `marker`.
+/// The Q2 lattice nodes on the facets with `marker`: the bottom row is the symmetry plane of
+/// the half channel and the lower wall of the full one (which has no symmetry facets).
 pub fn boundary_nodes(dofs: &DofMap, marker: FacetMarker) -> Vec<usize> {
     let (mx, my) = (2 * dofs.nx, 2 * dofs.ny);
+    let row = |j: usize| (0..=mx).map(move |i| dofs.lattice_node(i, j));
+    let full = dofs.domain == Domain::Full;
     match marker {
         FacetMarker::Inlet => (0..=my).map(|j| dofs.lattice_node(0, j)).collect(),
         FacetMarker::Outlet => (0..=my).map(|j| dofs.lattice_node(mx, j)).collect(),
-        FacetMarker::Symmetry => (0..=mx).map(|i| dofs.lattice_node(i, 0)).collect(),
-        FacetMarker::Wall => (0..=mx).map(|i| dofs.lattice_node(i, my)).collect(),
+        FacetMarker::Symmetry if full => Vec::new(),
+        FacetMarker::Symmetry => row(0).collect(),
+        FacetMarker::Wall if full => row(0).chain(row(my)).collect(),
+        FacetMarker::Wall => row(my).collect(),
     }
 }
 

@@ -447,9 +447,11 @@ impl ChannelFlow {
         Ok(p)
     }
 
-    /// `p_in = (1/Hs) ∫_inlet p dy` (Pa) of a full scaled solution vector.
+    /// `p_in = (1/h) ∫_inlet p dy` (Pa), the mean over the inlet of height `h = Hs` (half
+    /// channel) or `2Hs` (full), of a full scaled solution vector.
     pub fn inlet_pressure_of(&self, u: &[f64]) -> f64 {
-        self.settings.viscosity / self.mesh.channel.hs * self.assembler.inlet_pressure_integral(u)
+        self.settings.viscosity / self.mesh.inlet_height()
+            * self.assembler.inlet_pressure_integral(u)
     }
 
     /// How many numeric factorisations this solver has done (a semi-implicit step costs one,

@@ -16,6 +16,7 @@ pub mod basis;
 
 use crate::FluidError;
 use capsule_case::case::Discretisation;
+use capsule_case::channel::Domain;
 use capsule_case::mesh::QuadMesh;
 
 /// Which pressure space accompanies the Q2 velocity.
@@ -59,7 +60,11 @@ impl PressureSpace {
 #[derive(Clone, Debug)]
 pub struct DofMap {
     pub nx: usize,
+    /// Rows of cells across the domain, `QuadMesh::rows`: the case's `ny` in the half
+    /// channel, `2·ny` in the full one.
     pub ny: usize,
+    /// The simulated domain: which lattice rows are walls or the symmetry plane.
+    pub domain: Domain,
     pub pressure: PressureSpace,
     /// Number of Q2 nodes, `(2nx+1)(2ny+1)`.
     pub velocity_nodes: usize,
@@ -69,7 +74,7 @@ pub struct DofMap {
 
 impl DofMap {
     pub fn new(mesh: &QuadMesh, pressure: PressureSpace) -> Self {
-        let (nx, ny) = (mesh.nx, mesh.ny);
+        let (nx, ny) = (mesh.nx, mesh.rows());
         let pressure_dofs = match pressure {
             PressureSpace::Q1 => (nx + 1) * (ny + 1),
             PressureSpace::P1Disc => 3 * nx * ny,
@@ -77,6 +82,7 @@ impl DofMap {
         DofMap {
             nx,
             ny,
+            domain: mesh.domain(),
             pressure,
             velocity_nodes: (2 * nx + 1) * (2 * ny + 1),
             pressure_dofs,

@@ -9,29 +9,38 @@
 //! divergence-free at every point and C¹:
 //!
 //! 1. **ψ at the mesh vertices.** In 2-D a divergence-free velocity is the curl of a stream
-//!    function, `u = ∂ψ/∂y`, `v = −∂ψ/∂x`, and `ψ(x, y) − ψ(x, 0)` is the flux of `u` through
-//!    the vertical segment from the axis to `(x, y)`. With `ψ = 0` on the axis (no flux
-//!    through the symmetry plane), vertex `(i, j)` gets the sum of the fluxes through the
-//!    vertical cell edges below it in column `i` (the caller computes those fluxes exactly
-//!    from its velocity, e.g. Simpson's rule on the Q2 trace). For a velocity with zero net
-//!    flux out of every cell (Q2–P1disc) these nodal values are the discrete stream function
-//!    of the discrete velocity: the flux through any edge is the difference of ψ at its ends.
+//!    function, `u = ∂ψ/∂y`, `v = −∂ψ/∂x`, and `ψ(x, y) − ψ(x, y_b(x))` is the flux of `u`
+//!    through the vertical segment from the bottom of the domain `y_b` to `(x, y)`. The bottom
+//!    is the symmetry plane of the half channel (`y_b = 0`) or the lower wall of the full one
+//!    (`y_b = −H(x)`); no fluid crosses either, so `ψ = 0` there is one constant for every
+//!    column. Vertex `(i, j)` gets the sum of the fluxes through the vertical cell edges below
+//!    it in column `i` (the caller computes those fluxes exactly from its velocity, e.g.
+//!    Simpson's rule on the Q2 trace). For a velocity with zero net flux out of every cell
+//!    (Q2–P1disc) these nodal values are the discrete stream function of the discrete
+//!    velocity: the flux through any edge is the difference of ψ at its ends. In the full
+//!    channel the reference is the lower wall, not the axis: an asymmetric flow crosses the
+//!    axis, so ψ is not constant there, while a no-slip wall is a streamline (ψ on the axis is
+//!    half the flow rate for a symmetric flow; the velocity does not depend on the constant).
 //! 2. **A tensor-product cubic spline** `Ψ(ξ, η)` through the nodal values, in the mesh's
-//!    index coordinates `ξ = x·nx/L`, `η = y·ny/H(x)` (node `(i, j)` at `(ξ, η) = (i, j)`),
-//!    with `H` the wall of Eq. 1 itself (not its chords): the map is smooth, so `ψ(x, y) =
-//!    Ψ(ξ(x), η(x, y))` is C² wherever `Ψ` is. End conditions (`spline`): not-a-knot at the
-//!    inlet and the outlet, natural on the axis (ψ is odd in y about the symmetry plane), zero
-//!    slope at the wall (`∂ψ/∂η ∝ u = 0`, no slip). The spline is built in Hermite form: the
-//!    nodal slopes `Ψ_ξ`, `Ψ_η` and the cross slope `Ψ_ξη` from the 1-D spline systems, then the
-//!    bicubic Hermite patch of each cell (the bicubic spline, de Boor's construction).
+//!    index coordinates `ξ = x·nx/L`, `η = y·ny/H(x) + j_a` (node `(i, j)` at `(ξ, η) = (i, j)`;
+//!    `j_a` the row of the axis, 0 in the half channel and `ny` in the full one), with `H` the
+//!    wall itself (not its chords): the map is smooth, so `ψ(x, y) = Ψ(ξ(x), η(x, y))` is C²
+//!    wherever `Ψ` is. End conditions (`spline`): not-a-knot at the inlet and the outlet,
+//!    natural on the axis of the half channel (ψ is odd in y about the symmetry plane), zero
+//!    slope at a wall (`∂ψ/∂η ∝ u = 0`, no slip) — at both ends of a column of the full
+//!    channel. For data odd about the axis the full channel's clamped spline is odd too, so its
+//!    second derivative vanishes on the axis: it is the half channel's spline and its mirror.
+//!    The spline is built in Hermite form: the nodal slopes `Ψ_ξ`, `Ψ_η` and the cross slope
+//!    `Ψ_ξη` from the 1-D spline systems, then the bicubic Hermite patch of each cell (the
+//!    bicubic spline, de Boor's construction).
 //! 3. **The velocity at a point** is the curl through the map:
 //!
 //!    ```text
-//!    u = Ψ_η · ny/H(x),     v = −Ψ_ξ · nx/L + Ψ_η · η H′(x)/H(x),
+//!    u = Ψ_η · ny/H(x),     v = −Ψ_ξ · nx/L + Ψ_η · (η − j_a) H′(x)/H(x),
 //!    ```
 //!
 //!    divergence-free pointwise (the curl of a C² function), zero normal component on the
-//!    axis (`Ψ = 0` there) and zero tangential one at the wall.
+//!    axis of the half channel (`Ψ = 0` there) and zero tangential one at a wall.
 //!
 //! Every step is linear in the fluxes, so the whole sampling is one linear map `S` from the
 //! fluxes to the point velocities. [`StreamFunction::spread`] applies its transpose: forces
@@ -40,11 +49,13 @@
 //! (`coupling.spreading = "adjoint"`) the power balance `Σ F·U = b·u` holds to round-off, as
 //! it does for the basis pair.
 //!
-//! Layouts: fluxes `flux[i·ny + k]` through the edge of column `i ∈ 0..=nx` between vertex
+//! Layouts, with `ny` here the rows of the mesh (`QuadMesh::rows`: `2·ny` in the full
+//! channel): fluxes `flux[i·ny + k]` through the edge of column `i ∈ 0..=nx` between vertex
 //! rows `k` and `k+1` (positive along +x); nodal values `ψ[i·(ny+1) + j]`.
 
 pub mod spline;
 
+use capsule_case::channel::Domain;
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use spline::{hermite, SlopeOperator, SplineEnd};
@@ -98,7 +109,12 @@ struct PointStencil {
 #[derive(Clone, Debug)]
 pub struct StreamFunction {
     nx: usize,
+    /// Rows of the mesh.
     ny: usize,
+    /// Cells between the axis and the wall, `ny/H(x)` the map's `∂η/∂y`.
+    half_rows: usize,
+    /// The row of the axis, `j_a`.
+    axis_row: usize,
     channel: Channel,
     /// Height of every vertical edge, `[i·ny + k]` (m).
     edge_heights: Vec<f64>,
@@ -107,12 +123,17 @@ pub struct StreamFunction {
 }
 
 impl StreamFunction {
-    /// The sampling of `mesh` (half channel: natural end on the axis, clamped at the wall).
+    /// The sampling of `mesh` (half channel: natural end on the axis, clamped at the wall;
+    /// full channel: clamped at both walls).
     ///
     /// # Panics
     /// With fewer than 3 cells along the channel (the not-a-knot ends need 4 nodes).
     pub fn new(mesh: &QuadMesh) -> Self {
-        let (nx, ny) = (mesh.nx, mesh.ny);
+        let (nx, ny) = (mesh.nx, mesh.rows());
+        let bottom = match mesh.domain() {
+            Domain::Full => SplineEnd::Clamped,
+            _ => SplineEnd::Natural,
+        };
         let node = |i: usize, j: usize| mesh.nodes[j * (nx + 1) + i];
         let mut edge_heights = Vec::with_capacity((nx + 1) * ny);
         for i in 0..=nx {
@@ -123,10 +144,12 @@ impl StreamFunction {
         StreamFunction {
             nx,
             ny,
+            half_rows: mesh.ny,
+            axis_row: mesh.axis_row(),
             channel: mesh.channel.clone(),
             edge_heights,
             along: SlopeOperator::new(nx + 1, SplineEnd::NotAKnot, SplineEnd::NotAKnot),
-            across: SlopeOperator::new(ny + 1, SplineEnd::Natural, SplineEnd::Clamped),
+            across: SlopeOperator::new(ny + 1, bottom, SplineEnd::Clamped),
         }
     }
 
@@ -140,7 +163,8 @@ impl StreamFunction {
         self.edge_heights[e]
     }
 
-    /// ψ at the vertices: the cumulative flux from the axis up each column.
+    /// ψ at the vertices: the cumulative flux from the bottom (axis or lower wall) up each
+    /// column.
     pub fn nodal_psi(&self, flux: &[f64]) -> Vec<f64> {
         assert_eq!(flux.len(), self.edges(), "one flux per vertical edge");
         let (nx, ny) = (self.nx, self.ny);
@@ -225,7 +249,7 @@ impl StreamFunction {
     /// a point on the boundary or a hair outside it uses the nearest cell).
     fn index_coordinates(&self, x: f64, y: f64) -> (f64, f64, usize, usize) {
         let xi = x * self.nx as f64 / self.channel.length;
-        let eta = y * self.ny as f64 / self.channel.height(x);
+        let eta = y * self.half_rows as f64 / self.channel.height(x) + self.axis_row as f64;
         let i = (xi.floor().max(0.0) as usize).min(self.nx - 1);
         let j = (eta.floor().max(0.0) as usize).min(self.ny - 1);
         (xi, eta, i, j)
@@ -255,7 +279,10 @@ impl StreamFunction {
             w_xi,
             w_eta,
             a_xi: [0.0, -(self.nx as f64) / self.channel.length],
-            a_eta: [self.ny as f64 / height, eta * slope / height],
+            a_eta: [
+                self.half_rows as f64 / height,
+                (eta - self.axis_row as f64) * slope / height,
+            ],
         }
     }
 
