@@ -2,7 +2,8 @@
 "The mesh").
 
 ``DIR/mesh.msh`` is gmsh MSH 2.2 ASCII in metres: quads with physical tag 10, boundary lines
-tagged 1 inlet, 2 outlet, 3 wall, 4 symmetry. It is read with meshio on rank 0, lengths are
+tagged 1 inlet, 2 outlet, 3 wall, 4 symmetry (the half channel), or — the full channel
+``−H ≤ y ≤ H`` (``channel.domain = "full"``) — 3 on both walls and no 4. It is read with meshio on rank 0, lengths are
 scaled to **millimetres** (docs/PHYSICS.md §9: dolfinx's point location uses absolute tolerances), the
 cells are permuted from gmsh's counter-clockwise order ``[n(i,j), n(i+1,j), n(i+1,j+1),
 n(i,j+1)]`` to dolfinx's tensor order ``[n(i,j), n(i+1,j), n(i,j+1), n(i+1,j+1)]`` and the mesh
@@ -10,9 +11,12 @@ is distributed by ``dolfinx.mesh.create_mesh``. The marked lines become facet ``
 ``distribute_entity_data`` (vertex pairs → local facets, in parallel too), so boundary DOFs are
 found topologically from those facets, never by a predicate on ``y = H(x)`` (docs/PHYSICS.md §4).
 
-The structured layout (node ``n = j(nx+1)+i``, cell ``c = j·nx+i``) is checked on reading and
-kept — with the wall heights ``H(x_i)`` at the columns — for the exact point location of
-:mod:`fenicsx_fluid.point_sources`.
+The structured layout (node ``n = j(nx+1)+i`` at ``y = (j − j_a)/ny·H(x_i)``, cell
+``c = j·nx+i``, ``j_a`` the row of the axis: 0 in the half channel, ``ny`` in the full one whose
+``2ny`` rows are the half mesh and its mirror image) is checked on reading and kept — with the
+wall heights ``H(x_i)`` at the columns — for the exact point location of
+:mod:`fenicsx_fluid.point_sources`. ``ny`` is always the number of cells between the axis and
+the wall (``mesh.ny`` of the case).
 """
 
 from __future__ import annotations
@@ -46,7 +50,12 @@ class ChannelMesh:
     msh: dmesh.Mesh
     facets: object  # dolfinx MeshTags_int32 of the boundary facets
     nx: int
+    #: Cells between the axis and the wall (``mesh.ny``).
     ny: int
+    #: Rows of cells across the domain: ``ny`` (half channel) or ``2·ny`` (full).
+    rows: int
+    #: ``"half"`` or ``"full"``.
+    domain: str
     #: Column positions ``x_i`` (mm), ``i = 0..nx``.
     column_x: np.ndarray
     #: Wall heights at the columns ``H(x_i)`` (mm): the wall is the chain of straight chords.
@@ -59,6 +68,16 @@ class ChannelMesh:
     @property
     def comm(self):
         return self.msh.comm
+
+    @property
+    def axis_row(self) -> int:
+        """The row of vertices on the axis ``y = 0``: 0 (half) or ``ny`` (full)."""
+        return self.rows - self.ny
+
+    @property
+    def inlet_height(self) -> float:
+        """Height of the inlet (mm): ``Hs`` (half) or ``2Hs`` (full)."""
+        return float(self.column_height[0]) * self.rows / self.ny
 
     def facets_of(self, name: str) -> np.ndarray:
         """Local facet indices (owned and ghost) marked ``name``."""
@@ -98,24 +117,42 @@ def _read_msh_rank0(path: Path):
 
 
 def _structure(path: Path, pts, quads, lines, tags):
-    """Check the structured layout; return nx, ny, column x and wall heights (mm)."""
-    nx = int(np.sum(tags == MARKERS["symmetry"]))
-    ny = int(np.sum(tags == MARKERS["inlet"]))
-    if nx < 1 or ny < 1 or len(pts) != (nx + 1) * (ny + 1) or len(quads) != nx * ny:
+    """Check the structured layout; return nx, ny, rows, domain, column x and wall heights
+    (mm). Symmetry facets make it the half channel (``nx`` of them); without any it is the full
+    channel, with ``2nx`` wall and ``2ny`` inlet facets."""
+    n_sym = int(np.sum(tags == MARKERS["symmetry"]))
+    n_wall = int(np.sum(tags == MARKERS["wall"]))
+    rows = int(np.sum(tags == MARKERS["inlet"]))
+    if n_sym > 0:
+        domain, nx, ny = "half", n_sym, rows
+        consistent = n_wall == nx
+    else:
+        domain, nx, ny = "full", n_wall // 2, rows // 2
+        consistent = n_wall % 2 == 0 and rows % 2 == 0
+    if (not consistent or nx < 1 or ny < 1 or len(pts) != (nx + 1) * (rows + 1)
+            or len(quads) != nx * rows):
         raise MeshError(
-            f"{path}: {len(pts)} nodes, {len(quads)} quads, {nx} symmetry and {ny} inlet facets"
-            " do not form the structured nx × ny channel mesh of docs/ARCHITECTURE.md"
+            f"{path}: {len(pts)} nodes, {len(quads)} quads, {n_sym} symmetry, {n_wall} wall and"
+            f" {rows} inlet facets do not form the structured channel mesh of"
+            " docs/ARCHITECTURE.md (half: nx symmetry and nx wall facets, (nx+1)(ny+1) nodes;"
+            " full: no symmetry, 2nx wall facets, (nx+1)(2ny+1) nodes)"
         )
-    i, j = np.meshgrid(np.arange(nx), np.arange(ny))
+    i, j = np.meshgrid(np.arange(nx), np.arange(rows))
     n = (j * (nx + 1) + i).ravel()
     expect = np.stack([n, n + 1, n + nx + 2, n + nx + 1], axis=1)
     if not np.array_equal(quads, expect):
         raise MeshError(f"{path}: quads are not numbered c = j·nx + i, counter-clockwise")
     column_x = pts[: nx + 1, 0].copy()
-    column_height = pts[ny * (nx + 1) :, 1].copy()
-    if np.any(np.diff(column_x) <= 0) or np.any(column_height <= 0):
-        raise MeshError(f"{path}: node (i, j) is not at (x_i, j/ny·H(x_i))")
-    return nx, ny, column_x, column_height
+    column_height = pts[rows * (nx + 1) :, 1].copy()
+    axis = pts[(rows - ny) * (nx + 1) : (rows - ny + 1) * (nx + 1), 1]
+    bottom = pts[: nx + 1, 1]
+    lower = -column_height if domain == "full" else np.zeros_like(column_height)
+    tol = 1e-12 * float(np.max(column_height, initial=1.0))
+    if (np.any(np.diff(column_x) <= 0) or np.any(column_height <= 0)
+            or np.any(np.abs(axis) > tol) or np.any(np.abs(bottom - lower) > tol)):
+        raise MeshError(f"{path}: node (i, j) is not at (x_i, (j − j_axis)/ny·H(x_i)) of the"
+                        f" {domain} channel")
+    return nx, ny, rows, domain, column_x, column_height
 
 
 def read_channel_mesh(mesh_dir, comm=MPI.COMM_WORLD) -> ChannelMesh:
@@ -131,7 +168,7 @@ def read_channel_mesh(mesh_dir, comm=MPI.COMM_WORLD) -> ChannelMesh:
     err = comm.bcast(err, root=0)
     if err is not None:
         raise MeshError(err)
-    nx, ny, column_x, column_height = comm.bcast(info, root=0)
+    nx, ny, rows, domain_kind, column_x, column_height = comm.bcast(info, root=0)
     if comm.rank != 0:
         pts = np.empty((0, 2))
         quads = np.empty((0, 4), dtype=np.int64)
@@ -154,9 +191,10 @@ def read_channel_mesh(mesh_dir, comm=MPI.COMM_WORLD) -> ChannelMesh:
 
     n_owned = msh.topology.index_map(tdim).size_local
     original = np.asarray(msh.topology.original_cell_index)[:n_owned]
-    local_cell = np.full(nx * ny, -1, dtype=np.int64)
+    local_cell = np.full(nx * rows, -1, dtype=np.int64)
     local_cell[original] = np.arange(n_owned)
-    return ChannelMesh(msh, facets, nx, ny, column_x, column_height, local_cell, path)
+    return ChannelMesh(msh, facets, nx, ny, rows, domain_kind, column_x, column_height,
+                       local_cell, path)
 
 
 def checksum(cm: ChannelMesh) -> dict:

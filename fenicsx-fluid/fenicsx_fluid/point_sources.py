@@ -45,7 +45,8 @@ class PointOutsideError(ValueError):
 
 def locate_structured(cm: ChannelMesh, points_mm: np.ndarray, tol: float = 1e-9):
     """Original cell index ``c = j·nx + i`` of each point (mm) and the structured reference
-    coordinates ``(ξ, η) = (x·nx/L − i, y·ny/Hc(x) − j)`` (for a uniform column spacing).
+    coordinates ``(ξ, η) = (x·nx/L − i, y·ny/Hc(x) + j_a − j)`` (for a uniform column spacing;
+    ``j_a`` the row of the axis, so ``y < 0`` lies in the lower half of the full channel).
     Points on the boundary (within ``tol`` mm) belong to the domain; any other point outside
     raises :class:`PointOutsideError`."""
     x, y = points_mm[:, 0], points_mm[:, 1]
@@ -53,12 +54,14 @@ def locate_structured(cm: ChannelMesh, points_mm: np.ndarray, tol: float = 1e-9)
     i = np.clip(np.searchsorted(cx, x, side="right") - 1, 0, cm.nx - 1)
     s = (x - cx[i]) / (cx[i + 1] - cx[i])
     hc = (1 - s) * ch[i] + s * ch[i + 1]
-    t = y * cm.ny / hc
-    bad = (x < cx[0] - tol) | (x > cx[-1] + tol) | (y < -tol) | (y > hc + tol) | ~np.isfinite(t)
+    t = y * cm.ny / hc + cm.axis_row
+    floor = -hc if cm.domain == "full" else 0.0
+    bad = ((x < cx[0] - tol) | (x > cx[-1] + tol) | (y < floor - tol) | (y > hc + tol)
+           | ~np.isfinite(t))
     if np.any(bad):
         k = int(np.flatnonzero(bad)[0])
         raise PointOutsideError(k, x[k], y[k])
-    j = np.clip(np.floor(t).astype(np.int64), 0, cm.ny - 1)
+    j = np.clip(np.floor(t).astype(np.int64), 0, cm.rows - 1)
     return j * cm.nx + i, np.stack([np.clip(s, 0, 1), np.clip(t - j, 0, 1)], axis=1)
 
 

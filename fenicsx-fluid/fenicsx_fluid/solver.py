@@ -1,6 +1,6 @@
 """The dolfinx fluid solver behind the FEniCSx side of the ``FluidSolver`` trait
-(``rust-coupling/src/fluid.rs``): Navier–Stokes in the half channel with point forces from the
-membrane (Eqs. 12–14, 18 of the paper; docs/PHYSICS.md §3–4; docs/ARCHITECTURE.md "Discretisation details").
+(``rust-coupling/src/fluid.rs``): Navier–Stokes in the half channel (or the full one,
+``derived.domain``) with point forces from the membrane (Eqs. 12–14, 18 of the paper; docs/PHYSICS.md §3–4; docs/ARCHITECTURE.md "Discretisation details").
 
 Weak form. Multiply the momentum equation ``ρ(∂u/∂t + u·∇u) = ∇·σ + Σ_j F_j δ(x − X_j)``,
 ``σ = −pI + σ_visc(u)``, by a velocity test function v vanishing where u is prescribed, and the
@@ -9,8 +9,8 @@ continuity equation ``∇·u = 0`` by a pressure test function q; integrate by p
     ρ(∂u/∂t + u·∇u, v) + (σ_visc(u), ∇v) − (p, ∇·v) − (q, ∇·u)
         = Σ_j F_j·v(X_j) + ∫_Γ (σ_visc(u) − pI)n·v ds.
 
-The boundary term vanishes: v = 0 on the inlet and the wall; on the symmetry plane v_y = 0 and
-the tangential stress is zero (Eq. 14); on the outlet ``σ_visc n − p n = 0``. With the gradient
+The boundary term vanishes: v = 0 on the inlet and the walls; on the symmetry plane (half
+channel only) v_y = 0 and the tangential stress is zero (Eq. 14); on the outlet ``σ_visc n − p n = 0``. With the gradient
 form ``σ_visc = μ∇u`` that is ``μ∂u/∂n − pn = 0``, i.e. Eq. 13 (``n·∇u = 0``, p = 0) exactly;
 with the symmetric form ``σ_visc = 2μD(u)`` it is zero traction (docs/PHYSICS.md §4; ``fluid.viscous_form``).
 
@@ -26,11 +26,13 @@ of a step (one factorisation per step). The inertia used is the case's resolved 
 (``NonlinearProblem`` + ``NewtonSolver``) when ``inertia = "full"``, as Stokes otherwise.
 
 Boundary conditions, by facet markers (topologically, docs/PHYSICS.md §4): inlet Eq. 12
-``u = (3/2 V̄ (1 − y²/Hs²), 0)`` interpolated at the velocity DOFs of the inlet facets;
-symmetry ``u_y = 0``; wall ``u = 0``, applied last so that it wins at the corners.
+``u = (3/2 V̄ (1 − y²/Hs²), 0)`` interpolated at the velocity DOFs of the inlet facets (over
+``−Hs..Hs`` in the full channel: twice the half channel's flow rate); symmetry ``u_y = 0``
+(half channel; the full channel has no symmetry facets); wall ``u = 0`` (both walls of the
+full channel), applied last so that it wins at the corners.
 
 Quadrature: 4×4 Gauss points per cell (``quadrature_degree = 6``), 4 per facet for the inlet
-pressure ``p_in = (1/Hs) ∫_inlet p dy``.
+pressure ``p_in = (1/h) ∫_inlet p dy``, ``h`` the inlet height (``Hs``, or ``2Hs`` full).
 
 Units: inside, lengths are mm, times s, masses mg (``UNITS``), so that ρ, μ, V̄, p and F are
 all of order 1–100 in the seed case; everything in and out of the public methods is SI.
@@ -121,6 +123,12 @@ class FluidSolver:
             raise MeshError(
                 f"{self.cm.path}: mesh is {self.cm.nx}×{self.cm.ny} cells but {case.source}"
                 f" says mesh.nx = {case.mesh.nx}, mesh.ny = {case.mesh.ny}"
+            )
+        if self.cm.domain != case.domain:
+            raise MeshError(
+                f"{self.cm.path}: a mesh of the {self.cm.domain} channel but {case.source}"
+                f" resolves channel.domain to {case.domain!r} (derived.domain): write the mesh"
+                " again with `capsule mesh`"
             )
         if mesh_checksum is not None:
             diffs = compare_checksum(checksum(self.cm), mesh_checksum)
@@ -429,7 +437,7 @@ class FluidSolver:
             ell = fem_petsc.assemble_vector(fem.form(q * self._ds(MARKERS["inlet"])))
             ell.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
             self._gauge_inlet = self._gauge().functional(ell)
-        return self._gauge_inlet(load) / self.cm.column_height[0] / UNITS.pressure
+        return self._gauge_inlet(load) / self.cm.inlet_height / UNITS.pressure
 
     def commit(self):
         """Accept the last trial as ``uⁿ⁺¹`` (its pressure gauge is solved and added here: a
@@ -455,11 +463,12 @@ class FluidSolver:
         self._trial_gauge_load = None
 
     def inlet_pressure(self, w) -> float:
-        """``p_in = (1/Hs) ∫_inlet p dy`` of the mixed function w, in Pa (summed over ranks)."""
+        """``p_in = (1/h) ∫_inlet p dy`` of the mixed function w, in Pa (summed over ranks): the
+        mean over the inlet, of height ``h = Hs`` (half channel) or ``2Hs`` (full)."""
         if id(w) not in self._inlet_p:
             self._inlet_p[id(w)] = fem.form(ufl.split(w)[1] * self._ds(MARKERS["inlet"]))
         local = fem.assemble_scalar(self._inlet_p[id(w)])
-        height = self.cm.column_height[0]
+        height = self.cm.inlet_height
         return self.comm.allreduce(local, op=MPI.SUM) / height / UNITS.pressure
 
     # ---- initial and steady states --------------------------------------------------

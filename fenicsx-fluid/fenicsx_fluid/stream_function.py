@@ -3,22 +3,27 @@ the same definition as the Rust fluid's ``rust-fluid/src/stream.rs`` (docs/ARCHI
 "Membrane velocity and force spreading"); both are checked against the shared vectors
 ``rust-fluid/tests/data/stream_function_vectors.json``.
 
-1. ψ at the mesh vertices: ψ = 0 on the axis, and up each column ``i`` the cumulative flux
-   ``∫ u_x dy`` through the vertical cell edges (the caller computes the fluxes exactly from
-   its velocity: Gauss quadrature on the edge trace, :class:`EdgeFluxes`).
+1. ψ at the mesh vertices: ψ = 0 at the bottom of the domain (the symmetry plane of the half
+   channel, the lower wall of the full one: no flux crosses either; an asymmetric flow
+   crosses the axis), and up each column ``i`` the cumulative flux ``∫ u_x dy`` through the
+   vertical cell edges (the caller computes the fluxes exactly from its velocity: Gauss
+   quadrature on the edge trace, :class:`EdgeFluxes`).
 2. A tensor-product cubic spline ``Ψ(ξ, η)`` through them in the index coordinates
-   ``ξ = x·nx/L``, ``η = y·ny/H(x)`` (``H`` the wall of Eq. 1 itself), in Hermite form: nodal
-   slopes from the 1-D spline systems with not-a-knot ends at the inlet and the outlet, a
-   natural end on the axis (ψ odd about it) and zero slope at the wall (no slip).
+   ``ξ = x·nx/L``, ``η = y·ny/H(x) + j_a`` (``H`` the wall itself, ``j_a`` the row of the
+   axis: 0 in the half channel, ``ny`` in the full one), in Hermite form: nodal slopes from the
+   1-D spline systems with not-a-knot ends at the inlet and the outlet, a natural end on the
+   axis of the half channel (ψ odd about it) and zero slope at a wall (no slip) — both ends of
+   a column of the full channel.
 3. The velocity is the curl through the map: ``u = Ψ_η·ny/H``,
-   ``v = −Ψ_ξ·nx/L + Ψ_η·η H′/H`` — divergence-free pointwise and C¹.
+   ``v = −Ψ_ξ·nx/L + Ψ_η·(η − j_a) H′/H`` — divergence-free pointwise and C¹.
 
 Everything is linear in the fluxes (``U = S·flux``); :meth:`StreamFunction.spread` applies
 ``Sᵀ`` (forces → loads on the fluxes), which :class:`EdgeFluxes` turns into loads on the
 velocity unknowns, so that ``Σ F·U = b·u`` (``coupling.spreading = "adjoint"``).
 
-Layouts: fluxes ``(nx+1, ny)``, ``flux[i, k]`` through the edge of column ``i`` between vertex
-rows ``k`` and ``k+1`` (positive along +x); nodal arrays ``(nx+1, ny+1)``.
+Layouts, ``rows`` the rows of the mesh (``ny`` or ``2ny``): fluxes ``(nx+1, rows)``,
+``flux[i, k]`` through the edge of column ``i`` between vertex rows ``k`` and ``k+1`` (positive
+along +x); nodal arrays ``(nx+1, rows+1)``.
 """
 
 from __future__ import annotations
@@ -92,20 +97,27 @@ def hermite(t: np.ndarray):
 
 
 class StreamFunction:
-    """The stream-function sampling of the structured half-channel mesh: ``nx × ny`` cells,
-    ``length`` L, ``edge_heights`` (nx+1, ny) of the vertical edges, and the wall ``height(x)``
-    and ``slope(x)`` (vectorised, in the same length unit as the points)."""
+    """The stream-function sampling of the structured channel mesh: ``nx`` columns, ``ny``
+    cells between the axis and the wall (``2ny`` rows in the ``"full"`` domain), ``length`` L,
+    ``edge_heights`` (nx+1, rows) of the vertical edges, and the wall ``height(x)`` and
+    ``slope(x)`` (vectorised, in the same length unit as the points)."""
 
-    def __init__(self, nx, ny, length, edge_heights, height, slope):
+    def __init__(self, nx, ny, length, edge_heights, height, slope, domain="half"):
+        if domain not in ("half", "full"):
+            raise ValueError(f"domain = {domain!r}: expected 'half' or 'full'")
         self.nx, self.ny, self.length = int(nx), int(ny), float(length)
-        self.edge_heights = np.asarray(edge_heights, dtype=float).reshape(self.nx + 1, self.ny)
+        self.domain = domain
+        self.rows = 2 * self.ny if domain == "full" else self.ny
+        self.axis_row = self.rows - self.ny
+        self.edge_heights = np.asarray(edge_heights, dtype=float).reshape(self.nx + 1, self.rows)
         self.height, self.slope = height, slope
         self.along = SlopeOperator(self.nx + 1, NOT_A_KNOT, NOT_A_KNOT)
-        self.across = SlopeOperator(self.ny + 1, NATURAL, CLAMPED)
+        bottom = CLAMPED if domain == "full" else NATURAL
+        self.across = SlopeOperator(self.rows + 1, bottom, CLAMPED)
 
     def nodal_psi(self, flux):
-        flux = np.asarray(flux, dtype=float).reshape(self.nx + 1, self.ny)
-        psi = np.zeros((self.nx + 1, self.ny + 1))
+        flux = np.asarray(flux, dtype=float).reshape(self.nx + 1, self.rows)
+        psi = np.zeros((self.nx + 1, self.rows + 1))
         psi[:, 1:] = np.cumsum(flux, axis=1)
         return psi
 
@@ -118,9 +130,9 @@ class StreamFunction:
         x, y = points[:, 0], points[:, 1]
         xi = x * self.nx / self.length
         h, dh = self.height(x), self.slope(x)
-        eta = y * self.ny / h
+        eta = y * self.ny / h + self.axis_row
         i = np.clip(np.floor(xi), 0, self.nx - 1).astype(np.int64)
-        j = np.clip(np.floor(eta), 0, self.ny - 1).astype(np.int64)
+        j = np.clip(np.floor(eta), 0, self.rows - 1).astype(np.int64)
         ht, dht = hermite(xi - i)
         hs, dhs = hermite(eta - j)
         corners, w_xi, w_eta = [], [], []
@@ -132,7 +144,7 @@ class StreamFunction:
             w_xi.append(np.stack([dvt * vs, dst * vs, dvt * ss, dst * ss], axis=1))
             w_eta.append(np.stack([vt * dvs, st * dvs, vt * dss, st * dss], axis=1))
         a_xi = np.stack([np.zeros_like(x), np.full_like(x, -self.nx / self.length)], axis=1)
-        a_eta = np.stack([self.ny / h, eta * dh / h], axis=1)
+        a_eta = np.stack([self.ny / h, (eta - self.axis_row) * dh / h], axis=1)
         return corners, w_xi, w_eta, a_xi, a_eta
 
     def sample(self, flux, points):
@@ -149,18 +161,18 @@ class StreamFunction:
         return a_xi * d_xi[:, None] + a_eta * d_eta[:, None]
 
     def spread(self, points, forces):
-        """``Sᵀ F``: the loads (nx+1, ny) on the edge fluxes of the forces at the points."""
+        """``Sᵀ F``: the loads (nx+1, rows) on the edge fluxes of the forces at the points."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         forces = np.asarray(forces, dtype=float).reshape(-1, 2)
         corners, w_xi, w_eta, a_xi, a_eta = self._stencil(points)
         g_xi = np.einsum("nd,nd->n", forces, a_xi)
         g_eta = np.einsum("nd,nd->n", forces, a_eta)
-        size = (self.nx + 1) * (self.ny + 1)
-        index = np.concatenate([ci * (self.ny + 1) + cj for ci, cj in corners])
+        size = (self.nx + 1) * (self.rows + 1)
+        index = np.concatenate([ci * (self.rows + 1) + cj for ci, cj in corners])
         w = np.concatenate([g_xi[:, None] * wx + g_eta[:, None] * we
                             for wx, we in zip(w_xi, w_eta)])
         value_bar, d_xi_bar, d_eta_bar, d_xi_eta_bar = (
-            np.bincount(index, weights=w[:, d], minlength=size).reshape(self.nx + 1, self.ny + 1)
+            np.bincount(index, weights=w[:, d], minlength=size).reshape(self.nx + 1, self.rows + 1)
             for d in range(4))
         d_xi_total = d_xi_bar + self.across.transpose_apply(d_xi_eta_bar.T).T
         psi_bar = (value_bar + self.along.transpose_apply(d_xi_total)

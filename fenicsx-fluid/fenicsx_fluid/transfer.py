@@ -35,12 +35,12 @@ class EdgeFluxes:
     def __init__(self, cm, W):
         import scipy.sparse
 
-        nx, ny = cm.nx, cm.ny
+        nx, ny = cm.nx, cm.rows  # every row of the mesh (2·mesh.ny in the full channel)
         g, w = _GAUSS3
-        dy = cm.column_height / ny  # (nx+1,): vertices at y = j·H(x_i)/ny
+        dy = cm.column_height / cm.ny  # (nx+1,): vertices at y = (j − j_axis)·H(x_i)/mesh.ny
         i, k, q = np.meshgrid(np.arange(nx + 1), np.arange(ny), np.arange(3), indexing="ij")
         x = cm.column_x[i]
-        y = (k + g[q]) * dy[i]
+        y = (k - cm.axis_row + g[q]) * dy[i]
         self.shape = (nx + 1, ny)
         self.edge_heights = np.broadcast_to(dy[:, None], self.shape).copy()
         weights = (w[q] * dy[i]).reshape(-1)  # per Gauss point
@@ -83,7 +83,7 @@ class Transfer:
         if sampling == "stream-function":
             self.edges = EdgeFluxes(cm, W)
             self.stream = StreamFunction(cm.nx, cm.ny, cm.column_x[-1], self.edges.edge_heights,
-                                         height_mm, slope)
+                                         height_mm, slope, domain=cm.domain)
 
     @property
     def adjoint_stream_function(self) -> bool:

@@ -10,7 +10,7 @@ import ufl
 from dolfinx import fem
 
 from fenicsx_fluid.mesh import MARKERS, compare_checksum, checksum, read_channel_mesh, read_checksum
-from fenicsx_fluid.case import Channel
+from fenicsx_fluid.case import Channel, Profile
 
 
 @pytest.fixture(scope="module", params=[(243, 27), (81, 9)], ids=["paper", "coarse"])
@@ -39,7 +39,7 @@ def test_checksum_comparison_detects_a_difference(mesh):
 def test_facet_markers_lie_on_their_boundaries(mesh):
     _, cm = mesh
     msh = cm.msh
-    ch = Channel(0.5, 0.215, 4.5)  # mm
+    ch = Channel(0.5, 0.215, 4.5, Profile("cosine", 1), "half")  # mm
     f2v = msh.topology.connectivity(1, 0)
     x = msh.geometry.x  # Q1 geometry: geometry nodes are the vertices, in the same order
     for name, test in {
