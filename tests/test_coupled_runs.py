@@ -294,3 +294,30 @@ def test_capsule_run_starts_and_tears_down_its_own_server_without_an_endpoint(
     assert abs(sf["peak_pressure_pa"] - sr["peak_pressure_pa"]) <= 1e-9 * sr["peak_pressure_pa"]
     assert (out_f / "mesh" / "mesh.msh").exists()
     assert "shutdown after" in (out_f / "fluid.log").read_text()
+
+
+def test_cross_check_of_the_full_channel_ci_case(capsule_bin, private_tmp, tmp_path):
+    """cases/ci/single_phase_full.toml: the single-phase flow in the full channel (wall on both
+    sides, 18 × 81 cells). Both fluids build the full mesh and agree on its steady ΔP to
+    rounding, and that ΔP is the half channel's (single_phase_coarse.toml, the same scene)
+    to 1e-10: the full channel's flow is the half channel's and its mirror image."""
+    results = {}
+    for name in ("single_phase_full", "single_phase_coarse"):
+        out = tmp_path / name
+        run = subprocess.run([capsule_bin, "cross-check", REPO / "cases" / "ci" / f"{name}.toml",
+                              "--out", out, "--quiet"], capture_output=True, text=True,
+                             env=env_for(capsule_bin, private_tmp), timeout=180)
+        assert run.returncode == 0, run.stdout + run.stderr
+        report = json.loads((out / "cross_check.json").read_text())
+        got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+        assert got["single-phase ΔP"] <= 1e-12, got
+        assert report["passed"]
+        for which in ("rust", "fenicsx"):
+            summary = read_summary(out / which)
+            domain = summary["settings"]["channel"]["domain"]
+            assert domain == {"single_phase_full": "full", "single_phase_coarse": "auto"}[name]
+            results[name, which] = summary["single_phase_pressure_pa"]
+    for which in ("rust", "fenicsx"):
+        full, half = results["single_phase_full", which], results["single_phase_coarse", which]
+        assert abs(full / half - 1) < 1e-10, (which, full, half)
+    assert_no_orphans(private_tmp)
