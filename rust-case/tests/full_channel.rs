@@ -244,3 +244,26 @@ fn the_refusal_says_what_is_missing() {
         "{msg}"
     );
 }
+
+#[test]
+fn the_vtu_files_of_the_full_mesh_have_both_walls() {
+    let m = mesh(Domain::Full, 12, 3);
+    let (cells, facets) = (tmp("full.vtu"), tmp("full_facets.vtu"));
+    m.write_vtu(&cells).unwrap();
+    m.write_facets_vtu(&facets).unwrap();
+    let c = std::fs::read_to_string(&cells).unwrap();
+    assert!(c.contains("NumberOfPoints=\"91\" NumberOfCells=\"72\""));
+    let f = std::fs::read_to_string(&facets).unwrap();
+    assert!(f.contains("NumberOfPoints=\"91\" NumberOfCells=\"36\""));
+    let start = f.find("Name=\"marker\"").unwrap();
+    let body = &f[start..];
+    let body = &body[body.find('\n').unwrap() + 1..body.find("</DataArray>").unwrap()];
+    let markers: Vec<&str> = body.lines().collect();
+    for (tag, count) in [("1", 6), ("2", 6), ("3", 24), ("4", 0)] {
+        assert_eq!(
+            markers.iter().filter(|&&t| t.trim() == tag).count(),
+            count,
+            "marker {tag}"
+        );
+    }
+}

@@ -49,10 +49,11 @@ pub fn execute(args: &MeshArgs) -> anyhow::Result<()> {
         .map(|&m| format!("{} {}", m.name(), checksum.facets.get(m)))
         .collect();
     let mut text = format!(
-        "mesh of `{}`: {} × {} cells, {} nodes; boundary facets {}\n",
+        "mesh of `{}` ({} channel): {} × {} cells, {} nodes; boundary facets {}\n",
         case.name,
+        mesh.domain().name(),
         mesh.nx,
-        mesh.ny,
+        mesh.rows(),
         checksum.nodes,
         counts.join(", ")
     );
