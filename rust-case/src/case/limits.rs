@@ -124,7 +124,7 @@ fn refuse(key: &'static str, value: impl ToString, expected: String) -> Result<(
 pub fn check(case: &Case, memory: Option<f64>) -> Result<(), Refusal> {
     let (nx, ny) = (case.mesh.nx, case.mesh.ny);
     let rows = case.resolved_domain().0.rows(ny);
-    let cells = nx.checked_mul(rows).unwrap_or(usize::MAX);
+    let cells = nx.saturating_mul(rows);
     let mesh_key = if nx >= ny { "mesh.nx" } else { "mesh.ny" };
     let mesh_value = if nx >= ny { nx } else { ny };
     if cells > MAX_CELLS {
