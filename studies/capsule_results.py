@@ -50,8 +50,9 @@ class Channel:
             sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fenicsx-fluid"))
             from fenicsx_fluid.case import CaseError, Channel as Wall, _profile
             try:
+                # Only the wall's height is used: the simulated domain does not matter here.
                 self.wall = Wall(self.hs, self.h0, self.length,
-                                 _profile(profile, "settings", "channel.profile."))
+                                 _profile(profile, "settings", "channel.profile."), "half")
             except CaseError as e:
                 raise ResultsError(str(e)) from None
             self.throats = self.wall.profile.throats if profile["kind"] == "cosine" else 1
