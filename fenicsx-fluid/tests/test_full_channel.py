@@ -147,3 +147,43 @@ def test_stream_function_of_a_symmetric_field_is_the_half_channels():
     # The adjoint: Σ F·U = f̄·flux in the full channel too.
     forces = rng.standard_normal((200, 2))
     assert np.isclose(np.sum(forces * b), np.sum(fullsf.spread(up, forces) * ff), rtol=1e-12)
+
+
+def test_stream_function_converges_at_third_order_on_an_asymmetric_full_channel_field():
+    """ψ = s(η̂) + a(x) o(η̂) + b(x) w(η̂) (η̂ = y/H; s odd with zero slope at ±1, o odd and w
+    even with zero value and slope at ±1: no flux through either wall, the b-part asymmetric):
+    sampled from its exact edge fluxes in the full channel, the velocity converges at third
+    order, the half channel's rate (rust-fluid/tests/full_channel.rs does the same)."""
+    length, beta = 4.5, 0.43
+    k = 2 * np.pi / length
+    height = lambda x: 0.5 * 0.5 * ((1 + beta) + (1 - beta) * np.cos(k * x))
+    slope = lambda x: -0.5 * 0.5 * (1 - beta) * k * np.sin(k * x)
+    a = lambda x: (0.3 * np.sin(k * x), 0.3 * k * np.cos(k * x))
+    b = lambda x: (0.2 * np.cos(2 * k * x), -0.4 * k * np.sin(2 * k * x))
+    s = lambda e: (0.5 * (3 * e - e**3), 1.5 * (1 - e * e))
+    o = lambda e: (e * (1 - e * e) ** 2, (1 - e * e) * (1 - 5 * e * e))
+    w = lambda e: ((1 - e * e) ** 2, -4 * e * (1 - e * e))
+
+    def psi(x, y):
+        e = y / height(x)
+        return s(e)[0] + a(x)[0] * o(e)[0] + b(x)[0] * w(e)[0]
+
+    def velocity(x, y):
+        h, dh, e = height(x), slope(x), y / height(x)
+        d_e = s(e)[1] + a(x)[0] * o(e)[1] + b(x)[0] * w(e)[1]
+        return np.column_stack([d_e / h, -(a(x)[1] * o(e)[0] + b(x)[1] * w(e)[0] - d_e * e * dh / h)])
+
+    rng = np.random.default_rng(9)
+    x = (0.02 + 0.96 * rng.random(300)) * length
+    pts = np.column_stack([x, (2 * rng.random(300) - 1) * 0.97 * height(x)])
+    errors = []
+    for nx, ny in [(27, 3), (54, 6), (108, 12), (216, 24)]:
+        xs = np.arange(nx + 1) * length / nx
+        y = (np.arange(2 * ny + 1) - ny)[None, :] / ny * height(xs)[:, None]
+        flux = np.diff(psi(xs[:, None], y), axis=1)
+        sf = StreamFunction(nx, ny, length, np.diff(y, axis=1), height, slope, domain="full")
+        errors.append(np.abs(sf.sample(flux, pts) - velocity(pts[:, 0], pts[:, 1])).max())
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    print(f"full channel: errors {errors}, rates {rates}")
+    # Measured 3.13, 2.80, 3.17 (the max over random points wobbles): third order.
+    assert np.all(rates[1:] > 2.75) and rates[1:].mean() > 2.9, rates
