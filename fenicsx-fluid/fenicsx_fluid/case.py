@@ -50,12 +50,15 @@ class Profile:
 
 @dataclass(frozen=True)
 class Channel:
-    """The half channel (m): ``hs`` = H(0), ``h0`` = min H, ``length`` L, and the wall."""
+    """The channel (m): ``hs`` = H(0), ``h0`` = min H, ``length`` L, the wall, and
+    ``domain`` as written in the case (``auto``, ``half`` or ``full``; the solvers use
+    ``derived.domain``)."""
 
     hs: float
     h0: float
     length: float
     profile: Profile
+    domain: str
 
     @property
     def period(self):
@@ -220,6 +223,9 @@ class Derived:
     #: The inertia the solvers use (``auto`` resolved by Rust's rule).
     inertia: str
     inertia_reason: str
+    #: The simulated domain, ``half`` or ``full`` (``channel.domain`` resolved by Rust).
+    domain: str
+    domain_reason: str
     #: One per capsule, in the order of ``Case.capsules``.
     capsules: tuple
 
@@ -249,6 +255,11 @@ class Case:
     def points(self) -> int:
         """The membrane points of all the capsules (what every step sends)."""
         return sum(c.points for c in self.capsules)
+
+    @property
+    def domain(self) -> str:
+        """The resolved domain (``derived.domain``): ``half`` or ``full``."""
+        return self.derived.domain
 
     @property
     def inertia(self) -> str:

@@ -278,7 +278,10 @@ mod tests {
         let two = Channel::cosine(0.5e-3, 0.215e-3, 9e-3, 2);
         let t = throats(&two);
         assert_eq!(t.len(), 2);
-        assert!((t[0] - 2.25e-3).abs() < 1e-15 && (t[1] - 6.75e-3).abs() < 1e-15, "{t:?}");
+        assert!(
+            (t[0] - 2.25e-3).abs() < 1e-15 && (t[1] - 6.75e-3).abs() < 1e-15,
+            "{t:?}"
+        );
     }
 
     #[test]

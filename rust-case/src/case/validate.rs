@@ -14,6 +14,7 @@ use crate::channel::Channel;
 use std::path::{Path, PathBuf};
 
 mod channel;
+use crate::channel::Domain;
 use channel::channel;
 
 /// The paper's channel (§3): Hs = 0.5 mm, H0 = 0.215 mm, L = 4.5 mm.
@@ -117,7 +118,7 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     }
 
     let channel = match &raw.channel {
-        None => PAPER_CHANNEL,
+        None => PAPER_CHANNEL.with_domain(Domain::Auto),
         Some(ch) => channel(&c, ch)?,
     };
 
@@ -128,6 +129,7 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     let fluid = fluid(&c, &raw.fluid)?;
     let flow = flow(&c, &raw.flow, &channel, &fluid)?;
     let capsules = super::capsules::capsules(&c, raw.capsule.as_ref(), &channel, &fluid, &flow)?;
+    channel::domain_with_capsule(&c, channel.domain, !capsules.is_empty())?;
 
     let dt = c.positive("time.dt", raw.time.dt, "a time step in s")?;
     let end = c.positive("time.end", raw.time.end, "an end time in s")?;
