@@ -197,6 +197,17 @@ def test_cross_check_of_the_ci_case(capsule_bin, private_tmp, tmp_path, discreti
     assert_no_orphans(private_tmp)
 
 
+def passed_cross_check(capsule_bin, private_tmp, case, out):
+    """`capsule cross-check CASE --out OUT` must exit 0; its report and the relative
+    difference of each compared quantity."""
+    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
+                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
+                         timeout=180)
+    assert run.returncode == 0, run.stdout + run.stderr
+    report = json.loads((out / "cross_check.json").read_text())
+    return report, {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+
+
 @pytest.mark.parametrize("name", ["law_neo_hookean", "law_skalak", "bending"])
 def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_path, name):
     """The CI-sized membrane-law scenes (cases/ci/<name>.toml): the forces of the neo-Hookean
@@ -204,12 +215,7 @@ def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_
     them to rounding, as for the Hookean CI case."""
     case = REPO / "cases" / "ci" / f"{name}.toml"
     out = tmp_path / "cc"
-    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
-                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
-                         timeout=180)
-    assert run.returncode == 0, run.stdout + run.stderr
-    report = json.loads((out / "cross_check.json").read_text())
-    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    report, got = passed_cross_check(capsule_bin, private_tmp, case, out)
     assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
     assert report["passed"]
     for which in ("rust", "fenicsx"):
@@ -228,12 +234,7 @@ def test_cross_check_of_the_wall_profile_ci_cases(capsule_bin, private_tmp, tmp_
     pressure, ΔP(t) and the membrane must agree to rounding."""
     case = REPO / "cases" / "ci" / f"{name}.toml"
     out = tmp_path / "cc"
-    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
-                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
-                         timeout=180)
-    assert run.returncode == 0, run.stdout + run.stderr
-    report = json.loads((out / "cross_check.json").read_text())
-    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    report, got = passed_cross_check(capsule_bin, private_tmp, case, out)
     assert got["single-phase ΔP"] <= 1e-12, got
     assert got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6, got
     assert report["passed"]
@@ -251,12 +252,7 @@ def test_cross_check_of_the_capsule_train_ci_case(capsule_bin, private_tmp, tmp_
 
     case = REPO / "cases" / "ci" / "train.toml"
     out = tmp_path / "cc"
-    run = subprocess.run([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
-                         capture_output=True, text=True, env=env_for(capsule_bin, private_tmp),
-                         timeout=180)
-    assert run.returncode == 0, run.stdout + run.stderr
-    report = json.loads((out / "cross_check.json").read_text())
-    got = {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
+    report, got = passed_cross_check(capsule_bin, private_tmp, case, out)
     assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
     assert report["passed"]
     for which in ("rust", "fenicsx"):
