@@ -43,15 +43,18 @@ def pressure(rows):
 
 
 def compare(train_rows, train_summary, singles):
-    """The train's ΔP(t) against the superposition of the singles (same steps)."""
+    """The train's ΔP(t) against the superposition of the singles, over the steps all runs
+    have (a run ends early when its foremost front reaches the outlet)."""
     t, p = pressure(train_rows)
+    runs = [pressure(rows) for rows, _ in singles]
+    n = min([len(t)] + [len(ts) for ts, _ in runs])
+    t, p = t[:n], p[:n]
     p0 = train_summary["single_phase_pressure_pa"]
     superposed = np.full_like(p, p0)
-    for rows, summary in singles:
-        ts, ps = pressure(rows)
-        if len(ts) != len(t) or np.max(np.abs(ts - t)) > 1e-12:
-            raise ValueError("the single runs do not have the train's steps")
-        superposed += ps - summary["single_phase_pressure_pa"]
+    for (ts, ps), (_, summary) in zip(runs, singles):
+        if np.max(np.abs(ts[:n] - t)) > 1e-12:
+            raise ValueError("a single run does not have the train's steps (a halved step?)")
+        superposed += ps[:n] - summary["single_phase_pressure_pa"]
     start = train_summary.get("startup_excluded_until_s") or 0.0
     keep = t >= start
     rel = np.abs(p[keep] - superposed[keep]) / np.abs(superposed[keep])
@@ -85,8 +88,9 @@ def main(argv=None):
             return 1
         singles.append((rows, summary))
     t, p, sup, worst, mean = compare(train_rows, train_summary, singles)
-    print(f"train of {len(xs)} at x = {[round(x * 1e3, 3) for x in xs]} mm: ΔP(t) against the "
-          f"sum of the singles: largest relative difference {worst:.3e}, mean {mean:.3e}")
+    print(f"train of {len(xs)} at x = {[round(x * 1e3, 3) for x in xs]} mm, to t = {t[-1]:.3f} s:"
+          f" ΔP(t) against the sum of the singles: largest relative difference {worst:.3e}, "
+          f"mean {mean:.3e}")
     for k, (c, (_, s)) in enumerate(zip(train_summary["capsules"], singles)):
         alone = s["capsules"][0]["passages"]
         def peak(q):
