@@ -61,6 +61,24 @@ def compare(train_rows, train_summary, singles):
     return t, p, superposed, float(rel.max()), float(rel.mean())
 
 
+def figure(t, p, superposed, single, start, n, path):
+    """ΔP(t) of the train and the superposition, after the start-up transient."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keep = t >= start
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t[keep], p[keep], label=f"train of {n}")
+    ax.plot(t[keep], superposed[keep], "--", label="sum of the capsules alone")
+    ax.axhline(single, color="k", lw=0.8, ls=":", label="single phase")
+    ax.set(xlabel="t (s)", ylabel="ΔP (Pa)", title=f"{n} capsules through two throats")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print(f"written {path}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--case", default=str(REPO / "cases/scenes/train_two_throats.toml"))
@@ -105,21 +123,8 @@ def main(argv=None):
         {"centres_m": xs, "largest_relative_difference": worst, "mean_relative_difference": mean},
         indent=1))
     if args.output:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(8, 4))
-        ax.plot(t, p, label=f"train of {len(xs)}")
-        ax.plot(t, sup, "--", label="sum of the capsules alone")
-        ax.axhline(train_summary["single_phase_pressure_pa"], color="k", lw=0.8, ls=":",
-                   label="single phase")
-        ax.set(xlabel="t (s)", ylabel="ΔP (Pa)", ylim=(0.45, None),
-               title="three capsules through two throats")
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(args.output, dpi=110)
-        print(f"written {args.output}")
+        start = train_summary.get("startup_excluded_until_s") or 0.0
+        figure(t, p, sup, train_summary["single_phase_pressure_pa"], start, len(xs), args.output)
     return 0
 
 
