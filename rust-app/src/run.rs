@@ -430,7 +430,7 @@ fn time_loop(
         mut series,
         mut log,
     } = state;
-    let throats = capsules::throats(&case.channel);
+    let throats = case.channel.throats();
     capsules::complete_summaries(summary, &membrane, &x, area0).map_err(|reason| {
         RunError::BadCheckpoint {
             path: out_dir.join(checkpoint::CHECKPOINT_DIR),

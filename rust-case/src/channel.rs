@@ -263,4 +263,21 @@ mod tests {
         let r = t.lubrication_pressure_drop(1e-3, 1e-3) / c.lubrication_pressure_drop(1e-3, 1e-3);
         assert!((r - 1.0).abs() < 1e-9, "{r}");
     }
+
+    #[test]
+    fn the_cosine_channel_has_its_throat_at_half_length_and_the_straight_one_none() {
+        let c = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+        let t = c.throats();
+        assert_eq!(t.len(), 1);
+        assert!((t[0] - 2.25e-3).abs() < 1e-15, "{t:?}");
+        let straight = Channel::cosine(0.5e-3, 0.5e-3, 4.5e-3, 1);
+        assert!(straight.throats().is_empty());
+        let two = Channel::cosine(0.5e-3, 0.215e-3, 9e-3, 2);
+        let t = two.throats();
+        assert_eq!(t.len(), 2);
+        assert!(
+            (t[0] - 2.25e-3).abs() < 1e-15 && (t[1] - 6.75e-3).abs() < 1e-15,
+            "{t:?}"
+        );
+    }
 }

@@ -110,6 +110,8 @@ pub struct Assembler {
     pub dofs: DofMap,
     pub geometry: Geometry,
     tables: ReferenceTables,
+    /// [`Assembler::inlet_pressure_weights`], computed once.
+    inlet_weights: Vec<(usize, f64)>,
 }
 
 /// A constrained operator: the matrix with Dirichlet rows/columns reduced to a unit diagonal
@@ -122,10 +124,12 @@ pub struct ConstrainedOperator {
 
 impl Assembler {
     pub fn new(dofs: DofMap, geometry: Geometry) -> Self {
+        let inlet_weights = inlet_weights(&dofs, &geometry);
         Assembler {
             dofs,
             geometry,
             tables: ReferenceTables::new(),
+            inlet_weights,
         }
     }
 
@@ -308,39 +312,14 @@ impl Assembler {
     /// `∫̂ p̃ dŷ` over the inlet facets (x = 0, ξ = 0 of the first column), 4 Gauss points
     /// per facet; the pressure part of `x` only.
     pub fn inlet_pressure_integral(&self, x: &[f64]) -> f64 {
-        self.inlet_pressure_weights()
-            .iter()
-            .map(|&(dof, w)| w * x[dof])
-            .sum()
+        self.inlet_weights.iter().map(|&(dof, w)| w * x[dof]).sum()
     }
 
     /// The inlet pressure integral `∫_inlet p dy` as weights of the pressure unknowns it
     /// touches (`(dof, weight)`, each dof once): Gauss quadrature on the inlet edges of the
     /// first column of cells.
-    pub fn inlet_pressure_weights(&self) -> Vec<(usize, f64)> {
-        let nx = self.dofs.nx;
-        let mut out: Vec<(usize, f64)> = Vec::new();
-        for j in 0..self.dofs.ny {
-            let c = j * nx;
-            let (p, np) = self.dofs.cell_pressure(c);
-            let p0 = self.geometry.map(c, 0.0, 0.0);
-            let p1 = self.geometry.map(c, 0.0, 1.0);
-            let ds = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2)).sqrt();
-            for (&eta, &w) in crate::quadrature::GAUSS_POINTS
-                .iter()
-                .zip(&crate::quadrature::GAUSS_WEIGHTS)
-            {
-                let psi = self.dofs.pressure_basis(0.0, eta);
-                for k in 0..np {
-                    let dof = self.dofs.pressure_dof(p[k]);
-                    match out.iter_mut().find(|(d, _)| *d == dof) {
-                        Some((_, v)) => *v += w * ds * psi[k],
-                        None => out.push((dof, w * ds * psi[k])),
-                    }
-                }
-            }
-        }
-        out
+    pub fn inlet_pressure_weights(&self) -> &[(usize, f64)] {
+        &self.inlet_weights
     }
 }
 
@@ -362,4 +341,31 @@ fn block_coupled(r_loc: usize, c_loc: usize, couple_components: bool) -> bool {
         (0, 1) | (1, 0) => couple_components,
         _ => true,
     }
+}
+
+/// The weights of [`Assembler::inlet_pressure_weights`].
+fn inlet_weights(dofs: &DofMap, geometry: &Geometry) -> Vec<(usize, f64)> {
+    let nx = dofs.nx;
+    let mut out: Vec<(usize, f64)> = Vec::new();
+    for j in 0..dofs.ny {
+        let c = j * nx;
+        let (p, np) = dofs.cell_pressure(c);
+        let p0 = geometry.map(c, 0.0, 0.0);
+        let p1 = geometry.map(c, 0.0, 1.0);
+        let ds = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2)).sqrt();
+        for (&eta, &w) in crate::quadrature::GAUSS_POINTS
+            .iter()
+            .zip(&crate::quadrature::GAUSS_WEIGHTS)
+        {
+            let psi = dofs.pressure_basis(0.0, eta);
+            for k in 0..np {
+                let dof = dofs.pressure_dof(p[k]);
+                match out.iter_mut().find(|(d, _)| *d == dof) {
+                    Some((_, v)) => *v += w * ds * psi[k],
+                    None => out.push((dof, w * ds * psi[k])),
+                }
+            }
+        }
+    }
+    out
 }

@@ -393,7 +393,7 @@ impl ChannelFlow {
                 &self.cache[k].1.matrix,
                 self.dofs(),
                 &weights,
-                &self.assembler.inlet_pressure_weights(),
+                self.assembler.inlet_pressure_weights(),
             )?;
             self.gauge = Some(gauge);
         }

@@ -15,7 +15,6 @@
 use super::summary::{AreaDrift, Summary};
 use super::RunError;
 use capsule_case::case::Case;
-use capsule_case::channel::Channel;
 use capsule_membrane::{
     centroid, enclosed_area, front_x, max_tension, perimeter, rear_x, try_correct_area, MembraneSet,
 };
@@ -257,32 +256,9 @@ impl Passage {
     }
 }
 
-/// The throats of the channel (`Channel::throats`: the cosine's `(k + ½)ℓ`, a wall table's
-/// lowest rows); none for a straight channel.
-pub fn throats(channel: &Channel) -> Vec<f64> {
-    channel.throats()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_cosine_channel_has_its_throat_at_half_length_and_the_straight_one_none() {
-        let c = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
-        let t = throats(&c);
-        assert_eq!(t.len(), 1);
-        assert!((t[0] - 2.25e-3).abs() < 1e-15, "{t:?}");
-        let straight = Channel::cosine(0.5e-3, 0.5e-3, 4.5e-3, 1);
-        assert!(throats(&straight).is_empty());
-        let two = Channel::cosine(0.5e-3, 0.215e-3, 9e-3, 2);
-        let t = throats(&two);
-        assert_eq!(t.len(), 2);
-        assert!(
-            (t[0] - 2.25e-3).abs() < 1e-15 && (t[1] - 6.75e-3).abs() < 1e-15,
-            "{t:?}"
-        );
-    }
 
     #[test]
     fn a_passage_opens_when_the_throat_is_inside_and_closes_after_with_its_peak() {
