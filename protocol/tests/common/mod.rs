@@ -45,8 +45,10 @@ pub fn samples() -> Vec<(&'static str, Message)> {
         (
             "configure",
             Message::Configure {
-                case: "{\"schema_version\": 1, \"name\": \"fig3 \\\"ä\\\"\",\n  \"time\": {\"dt\": 0.001}}"
-                    .into(),
+                // An opaque JSON text to the protocol (quotes, a non-ASCII letter and a
+                // newline, to pin the escaping down), not a resolved case: the case's own
+                // `schema_version` is checked by the server, not by the codec.
+                case: "{\"name\": \"fig3 \\\"ä\\\"\",\n  \"time\": {\"dt\": 0.001}}".into(),
                 mesh_dir: "/tmp/run/mesh".into(),
                 mesh_checksum: "{\"nodes\": 6832, \"sum_x\": 15372.000000000002}".into(),
             },
