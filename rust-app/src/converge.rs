@@ -1,6 +1,7 @@
 //! `capsule converge`: solution verification of a case. The case is run on a refinement
 //! ladder — the mesh refined by a ratio `R` per level with the membrane points refined
-//! alongside (`mesh.nx`, `mesh.ny`, the segments of `capsule.points` times `Rᵏ`, dt fixed),
+//! alongside (`mesh.nx`, `mesh.ny`, the segments of `capsule.points` times `Rᵏ`, dt fixed;
+//! or one direction only, [`Refine`]),
 //! and optionally dt divided by `R` per level on the case's mesh — and every reported scalar
 //! (peak ΔP, its time, the blocking factor, the final area drift, the single-phase ΔP) gets
 //! its observed order, its Richardson extrapolate and its grid convergence index as an
@@ -23,6 +24,24 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
+/// Which mesh directions the mesh ladder refines. The membrane points are refined with the
+/// ladder in every case (they follow the finer spacing).
+///
+/// The directions' errors need not share a sign: on the coarse Fig. 3 scene the peak ΔP falls
+/// as `ny` is refined (the film between the capsule and the wall) and rises as `nx` is
+/// (docs/STUDIES.md §3, "The error by direction"), so a ladder refining both sees their
+/// difference, whose observed order can be anything. One direction at a time measures each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Refine {
+    /// `mesh.nx` and `mesh.ny` (the representative size `(L·Hs/(nx·ny))^½`).
+    Both,
+    /// `mesh.nx` only, along the channel (size `L/nx`).
+    Nx,
+    /// `mesh.ny` only, across it (size `Hs/ny`).
+    Ny,
+}
+
 /// What to refine and how.
 #[derive(Clone, Debug)]
 pub struct Ladder {
@@ -32,6 +51,8 @@ pub struct Ladder {
     pub dt_levels: usize,
     /// Refinement ratio per level (> 1).
     pub ratio: f64,
+    /// The mesh directions the mesh ladder refines.
+    pub refine: Refine,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -68,8 +89,8 @@ pub struct Level {
     pub ny: usize,
     pub points: Option<usize>,
     pub dt_s: f64,
-    /// Representative size: the cell size `(L·Hs/(nx·ny))^½` (m) for the mesh ladder, dt (s)
-    /// for the dt ladder.
+    /// Representative size (m) for the mesh ladder: the cell size `(L·Hs/(nx·ny))^½`, or
+    /// `L/nx`, `Hs/ny` for a ladder of one direction ([`Refine`]); dt (s) for the dt ladder.
     pub h: f64,
     #[serde(skip)]
     case_text: String,
@@ -111,6 +132,9 @@ pub struct LadderReport {
     /// `mesh` or `dt`.
     pub kind: &'static str,
     pub ratio: f64,
+    /// The directions a mesh ladder refines (`None` for the dt ladder).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refine: Option<Refine>,
     pub levels: Vec<Level>,
     pub scalars: Vec<ScalarReport>,
 }
@@ -210,14 +234,19 @@ pub fn levels(
     let mut mesh = Vec::new();
     for k in 0..ladder.levels {
         let f = ladder.ratio.powi(k as i32);
+        let (fx, fy) = match ladder.refine {
+            Refine::Both => (f, f),
+            Refine::Nx => (f, 1.0),
+            Refine::Ny => (1.0, f),
+        };
         let mut keys = vec![
             (
                 "mesh.nx",
-                integer((case.mesh.nx as f64 * f).round() as usize),
+                integer((case.mesh.nx as f64 * fx).round() as usize),
             ),
             (
                 "mesh.ny",
-                integer((case.mesh.ny as f64 * f).round() as usize),
+                integer((case.mesh.ny as f64 * fy).round() as usize),
             ),
         ];
         if case.capsules.len() > 1 {
@@ -235,7 +264,11 @@ pub fn levels(
             keys.push(("capsule.points", integer(segments + 1)));
         }
         let mut level = make(format!("mesh_{k}"), keys)?;
-        level.h = (area / (level.nx * level.ny) as f64).sqrt();
+        level.h = match ladder.refine {
+            Refine::Both => (area / (level.nx * level.ny) as f64).sqrt(),
+            Refine::Nx => case.channel.length / level.nx as f64,
+            Refine::Ny => case.channel.hs / level.ny as f64,
+        };
         mesh.push(level);
     }
     let mut ladders = vec![(true, mesh)];
@@ -342,6 +375,7 @@ pub fn converge(
         ladders.push(LadderReport {
             kind: if is_mesh { "mesh" } else { "dt" },
             ratio: ladder.ratio,
+            refine: is_mesh.then_some(ladder.refine),
             levels,
             scalars,
         });
@@ -412,8 +446,13 @@ impl Report {
                     _ => format!("dt {:e}", v.dt_s),
                 })
                 .collect();
+            let what = match l.refine {
+                Some(Refine::Nx) => " of nx only",
+                Some(Refine::Ny) => " of ny only",
+                _ => "",
+            };
             out += &format!(
-                "{} ladder (ratio {}): {}\n",
+                "{} ladder{what} (ratio {}): {}\n",
                 l.kind,
                 l.ratio,
                 levels.join(", ")

@@ -161,3 +161,62 @@ fn bad_ladders_are_refused_with_exit_code_2() {
         );
     }
 }
+
+#[test]
+fn a_ladder_of_one_direction_refines_only_that_direction() {
+    let dir = tmp("direction");
+    let case = single_phase(&dir, 40, 5);
+    for (refine, nx, ny) in [
+        ("nx", [40, 80, 160], [5, 5, 5]),
+        ("ny", [40, 40, 40], [5, 10, 20]),
+    ] {
+        let out = dir.join(refine);
+        let text = ok(&capsule(&[
+            "converge",
+            case.to_str().unwrap(),
+            "--refine",
+            refine,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]));
+        assert!(
+            text.contains(&format!("mesh ladder of {refine} only")),
+            "{text}"
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("convergence.json")).unwrap())
+                .unwrap();
+        let mesh = &report["ladders"][0];
+        assert_eq!(mesh["refine"], refine);
+        let levels = mesh["levels"].as_array().unwrap();
+        let got =
+            |key: &str| -> Vec<u64> { levels.iter().map(|l| l[key].as_u64().unwrap()).collect() };
+        assert_eq!((got("nx"), got("ny")), (nx.to_vec(), ny.to_vec()));
+        // The representative size is the refined direction's cell size: L/nx or Hs/ny.
+        let (length, hs) = (4.5e-3, 0.5e-3);
+        for l in levels {
+            let h = l["h"].as_f64().unwrap();
+            let want = if refine == "nx" {
+                length / l["nx"].as_f64().unwrap()
+            } else {
+                hs / l["ny"].as_f64().unwrap()
+            };
+            assert!((h / want - 1.0).abs() < 1e-12, "{refine}: h {h} vs {want}");
+        }
+        let single = mesh["scalars"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["name"] == "single_phase_pressure_pa")
+            .unwrap();
+        eprintln!("{refine}: {single}");
+        if refine == "nx" {
+            // Along the channel the single-phase error is the wall's chords between the
+            // columns: second order in L/nx (across it a Poiseuille-like profile is nearly
+            // exact in Q2, and ny alone moves ΔP by 6e-5 relative here).
+            let p = single["observed_order"].as_f64().unwrap();
+            assert!((1.8..2.2).contains(&p), "observed order in L/nx {p}");
+        }
+    }
+}

@@ -1,10 +1,10 @@
-//! `capsule converge CASE [--levels N] [--ratio R] [--dt-levels M] [--out DIR]`: the case on
+//! `capsule converge CASE [--levels N] [--ratio R] [--refine both|nx|ny] [--dt-levels M] [--out DIR]`: the case on
 //! a refinement ladder, with every reported scalar's observed order, Richardson extrapolate
 //! and GCI uncertainty (`capsule::converge`), printed and written to `DIR/convergence.json`.
 
 use super::run::ServerArgs;
 use anyhow::Context;
-use capsule::converge::{converge, Ladder};
+use capsule::converge::{converge, Ladder, Refine};
 use capsule::fluids::{FluidChoice, FluidKind};
 use capsule_case::case::Case;
 use std::path::PathBuf;
@@ -21,6 +21,10 @@ pub struct ConvergeArgs {
     /// segments, and dt for the dt ladder).
     #[arg(long, default_value_t = 2.0)]
     pub ratio: f64,
+    /// The mesh directions the mesh ladder refines: both, or one (the other keeps the case's
+    /// cells; the membrane points are refined in every case).
+    #[arg(long, value_enum, default_value_t = Refine::Both)]
+    pub refine: Refine,
     /// dt levels on the case's mesh (0: no dt ladder; 3 give an order).
     #[arg(long, default_value_t = 0)]
     pub dt_levels: usize,
@@ -48,6 +52,7 @@ pub fn execute(args: &ConvergeArgs) -> anyhow::Result<()> {
         levels: args.levels,
         dt_levels: args.dt_levels,
         ratio: args.ratio,
+        refine: args.refine,
     };
     let out = args
         .out
