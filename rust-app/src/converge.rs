@@ -96,6 +96,13 @@ pub struct Level {
     case_text: String,
 }
 
+impl Level {
+    /// The level's case file, as it is written into its directory before it runs.
+    pub fn case_text(&self) -> &str {
+        &self.case_text
+    }
+}
+
 /// The scalars a level reports, by name.
 pub const SCALARS: [&str; 5] = [
     "peak_pressure_pa",
@@ -205,12 +212,12 @@ pub fn levels(
         message: e.to_string(),
     })?;
     let area = case.channel.length * case.channel.hs;
-    let make = |name: String, keys: Vec<(&str, Value)>| -> Result<Level, ConvergeError> {
+    let make = |name: String, keys: Vec<(String, Value)>| -> Result<Level, ConvergeError> {
         let mut table = base.clone();
         for (key, value) in keys {
-            set_dotted(&mut table, key, value).map_err(|e| ConvergeError::Case {
+            set_dotted(&mut table, &key, value).map_err(|e| ConvergeError::Case {
                 path: case.source.clone(),
-                message: format!("`{}` is a {}, not a table", e.blocking, e.kind),
+                message: e.to_string(),
             })?;
         }
         let case_text = toml::to_string(&table).expect("a TOML table serialises");
@@ -241,27 +248,25 @@ pub fn levels(
         };
         let mut keys = vec![
             (
-                "mesh.nx",
+                "mesh.nx".to_string(),
                 integer((case.mesh.nx as f64 * fx).round() as usize),
             ),
             (
-                "mesh.ny",
+                "mesh.ny".to_string(),
                 integer((case.mesh.ny as f64 * fy).round() as usize),
             ),
         ];
-        if case.capsules.len() > 1 {
-            return Err(ConvergeError::Case {
-                path: case.source.clone(),
-                message: format!(
-                    "`capsule converge` refines one capsule's points (`capsule.points`); this \
-                     case has {} capsules ([[capsule]]), which it does not refine yet",
-                    case.capsules.len()
-                ),
-            });
-        }
-        if let Some(c) = case.capsules.first() {
+        // Every capsule's segments refined by the same factor (`capsule.N.points` of a
+        // [[capsule]] array, numbered from 1 as `capsule check` does).
+        let single = case.capsules.len() == 1;
+        for (n, c) in case.capsules.iter().enumerate() {
             let segments = ((c.points - 1) as f64 * f).round() as usize;
-            keys.push(("capsule.points", integer(segments + 1)));
+            let key = if single {
+                "capsule.points".to_string()
+            } else {
+                format!("capsule.{}.points", n + 1)
+            };
+            keys.push((key, integer(segments + 1)));
         }
         let mut level = make(format!("mesh_{k}"), keys)?;
         level.h = match ladder.refine {
@@ -276,7 +281,10 @@ pub fn levels(
         let mut dt = Vec::new();
         for k in 0..ladder.dt_levels {
             let value = case.time.dt / ladder.ratio.powi(k as i32);
-            let mut level = make(format!("dt_{k}"), vec![("time.dt", Value::Float(value))])?;
+            let mut level = make(
+                format!("dt_{k}"),
+                vec![("time.dt".to_string(), Value::Float(value))],
+            )?;
             level.h = level.dt_s;
             dt.push(level);
         }

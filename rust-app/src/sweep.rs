@@ -352,8 +352,7 @@ impl Sweep {
                 path: self.path.clone(),
                 table,
                 key: key.clone(),
-                blocking: e.blocking,
-                kind: e.kind,
+                reason: e,
             })?;
         }
         Ok(toml::to_string(&case).expect("a TOML table serialises"))

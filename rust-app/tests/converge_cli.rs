@@ -220,3 +220,34 @@ fn a_ladder_of_one_direction_refines_only_that_direction() {
         }
     }
 }
+
+#[test]
+fn a_train_is_refined_capsule_by_capsule() {
+    use capsule::converge::{levels, Ladder, Refine};
+    use capsule_case::case::Case;
+    let case = Case::from_file(&repo("cases/ci/train.toml")).unwrap();
+    let points: Vec<usize> = case.capsules.iter().map(|c| c.points).collect();
+    assert_eq!(points.len(), 2, "the CI train has two capsules");
+    let ladder = Ladder {
+        levels: 3,
+        dt_levels: 0,
+        ratio: 2.0,
+        refine: Refine::Both,
+    };
+    let out = tmp("train");
+    let ladders = levels(&case, &ladder, &out).unwrap();
+    let (is_mesh, mesh) = &ladders[0];
+    assert!(*is_mesh);
+    for (k, level) in mesh.iter().enumerate() {
+        let f = 1usize << k;
+        let refined = Case::from_str(level.case_text(), level.dir.join("case.toml")).unwrap();
+        // Each capsule's segments refined by 2ᵏ, the mesh with them.
+        let got: Vec<usize> = refined.capsules.iter().map(|c| c.points).collect();
+        let want: Vec<usize> = points.iter().map(|p| (p - 1) * f + 1).collect();
+        assert_eq!(got, want, "level {k}");
+        assert_eq!((level.nx, level.ny), (case.mesh.nx * f, case.mesh.ny * f));
+        let centres: Vec<f64> = refined.capsules.iter().map(|c| c.centre_x).collect();
+        let base: Vec<f64> = case.capsules.iter().map(|c| c.centre_x).collect();
+        assert_eq!(centres, base, "level {k}: only the points change");
+    }
+}

@@ -113,6 +113,7 @@ fn set_dotted_walks_and_creates_nested_tables_and_refuses_non_tables() {
     let err = set_dotted(&mut case, "name.first", toml::Value::Integer(1)).unwrap_err();
     assert_eq!(err.blocking, "name");
     assert_eq!(err.kind, "string");
+    assert_eq!(err.to_string(), "`name` is a string, not a table");
 }
 
 #[test]
@@ -252,4 +253,30 @@ fn an_invalid_base_case_is_reported_against_its_own_file() {
     let err = Sweep::from_file(&path).unwrap_err();
     assert!(matches!(err, SweepError::Base { .. }), "{err:?}");
     assert!(err.to_string().contains("base.toml"), "{err}");
+}
+
+#[test]
+fn set_dotted_addresses_an_array_of_tables_by_a_1_based_index_or_all_at_once() {
+    let text = "name = \"t\"\n[[capsule]]\npoints = 8\n[[capsule]]\npoints = 9\n";
+    let mut case: toml::Table = toml::from_str(text).unwrap();
+    set_dotted(&mut case, "capsule.2.radius_ratio", toml::Value::Float(0.7)).unwrap();
+    let caps = case["capsule"].as_array().unwrap();
+    assert_eq!(caps[1]["radius_ratio"].as_float(), Some(0.7));
+    assert!(caps[0].get("radius_ratio").is_none());
+    set_dotted(
+        &mut case,
+        "capsule[1].radius_ratio",
+        toml::Value::Float(0.6),
+    )
+    .unwrap();
+    assert_eq!(case["capsule"][0]["radius_ratio"].as_float(), Some(0.6));
+    set_dotted(&mut case, "capsule.points", toml::Value::Integer(20)).unwrap();
+    let caps = case["capsule"].as_array().unwrap();
+    assert!(caps.iter().all(|c| c["points"].as_integer() == Some(20)));
+    for bad in ["capsule.3.points", "capsule.0.points", "capsule.2"] {
+        let err = set_dotted(&mut case, bad, toml::Value::Integer(1)).unwrap_err();
+        assert_eq!(err.kind, "index", "{bad}");
+        let text = err.to_string();
+        assert!(text.contains("2 tables (indices 1 to 2)"), "{bad}: {text}");
+    }
 }

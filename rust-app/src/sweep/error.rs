@@ -32,14 +32,13 @@ pub enum SweepError {
         cause: Box<CaseError>,
     },
     /// A dotted key of `[grid]` or `[set]` cannot be set into the case: its path runs
-    /// through a value that is not a table.
-    #[error("{}: `{table}.\"{key}\"`: cannot set `{key}` in the case: `{blocking}` is a {kind}, not a table", path.display())]
+    /// through a value that is not a table, or indexes past an array of tables.
+    #[error("{}: `{table}.\"{key}\"`: cannot set `{key}` in the case: {reason}", path.display())]
     KeyPath {
         path: PathBuf,
         table: &'static str,
         key: String,
-        blocking: String,
-        kind: &'static str,
+        reason: super::grid::NotATable,
     },
     /// A run's case does not validate. `key` is the sweep key the case error is about (an
     /// unknown key, a value out of range), when it is one of the sweep's keys.

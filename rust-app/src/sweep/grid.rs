@@ -121,36 +121,93 @@ fn sanitise(text: &str) -> String {
         .collect()
 }
 
-/// Where a dotted key cannot be set: the prefix that is not a table and what it is.
+/// Where a dotted key cannot be set: the prefix that is not a table and what it is, or the
+/// index past an array of tables (`kind` "index", `tables` its length).
 #[derive(Debug, PartialEq)]
 pub struct NotATable {
     pub blocking: String,
     pub kind: &'static str,
+    pub tables: usize,
+}
+
+impl std::fmt::Display for NotATable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.kind == "index" {
+            write!(
+                f,
+                "`{}`: the array has {} table{} (indices 1 to {}), and the index must be \
+                 followed by a key",
+                self.blocking,
+                self.tables,
+                if self.tables == 1 { "" } else { "s" },
+                self.tables
+            )
+        } else {
+            write!(f, "`{}` is a {}, not a table", self.blocking, self.kind)
+        }
+    }
 }
 
 /// Set `value` at the dotted `key` of `case`, creating the tables on the way that the case
 /// does not have yet (`capsule.centre_x` in a case without `[capsule]`). Whether the key
 /// exists in the case schema is decided afterwards by validating the whole case.
+///
+/// An array of tables (`[[capsule]]`) is addressed by a 1-based index, as `capsule check`
+/// numbers the capsules and the outputs' `c1_…` columns do: `capsule.2.radius_ratio` sets the
+/// second capsule's (also written `capsule[2].radius_ratio`, as the case's messages name it);
+/// `capsule.radius_ratio` sets it in every capsule of the array.
 pub fn set_dotted(case: &mut Table, key: &str, value: Value) -> Result<(), NotATable> {
+    let key = key.replace('[', ".").replace(']', "");
     let segments: Vec<&str> = key.split('.').collect();
-    let (leaf, tables) = segments
-        .split_last()
-        .expect("split yields at least one segment");
-    let mut table = case;
-    for (depth, segment) in tables.iter().enumerate() {
-        let entry = table
-            .entry(segment.to_string())
-            .or_insert_with(|| Value::Table(Table::new()));
-        table = match entry {
-            Value::Table(inner) => inner,
-            other => {
-                return Err(NotATable {
-                    blocking: segments[..=depth].join("."),
-                    kind: other.type_str(),
-                })
-            }
-        };
+    set_in_table(case, &segments, 0, &value)
+}
+
+fn set_in_table(
+    table: &mut Table,
+    segments: &[&str],
+    depth: usize,
+    value: &Value,
+) -> Result<(), NotATable> {
+    let segment = segments[depth];
+    if depth + 1 == segments.len() {
+        table.insert(segment.to_string(), value.clone());
+        return Ok(());
     }
-    table.insert(leaf.to_string(), value);
-    Ok(())
+    let entry = table
+        .entry(segment.to_string())
+        .or_insert_with(|| Value::Table(Table::new()));
+    set_in_value(entry, segments, depth + 1, value)
+}
+
+/// Continue at `segments[depth]` inside `entry`, the value of `segments[..depth]`.
+fn set_in_value(
+    entry: &mut Value,
+    segments: &[&str],
+    depth: usize,
+    value: &Value,
+) -> Result<(), NotATable> {
+    let blocked = |kind| NotATable {
+        blocking: segments[..depth].join("."),
+        kind,
+        tables: 0,
+    };
+    match entry {
+        Value::Table(inner) => set_in_table(inner, segments, depth, value),
+        Value::Array(items) if items.iter().all(Value::is_table) => {
+            match segments[depth].parse::<usize>() {
+                Ok(k) if (1..=items.len()).contains(&k) && depth + 1 < segments.len() => {
+                    set_in_value(&mut items[k - 1], segments, depth + 1, value)
+                }
+                Ok(_) => Err(NotATable {
+                    blocking: segments[..=depth].join("."),
+                    kind: "index",
+                    tables: items.len(),
+                }),
+                Err(_) => items
+                    .iter_mut()
+                    .try_for_each(|item| set_in_value(item, segments, depth, value)),
+            }
+        }
+        other => Err(blocked(other.type_str())),
+    }
 }
