@@ -36,6 +36,10 @@ GRID = sorted({(nx, 27) for nx in (41, 81, 122, 162, 243, 486)}
               | {(162, ny) for ny in (18, 27, 36, 54)}
               | {(243, ny) for ny in (9, 18, 27, 36, 54)})
 BASE_NX, BASE_NY, BASE_POINTS = 81, 9, 80
+# The points check: fewer and more membrane points than `points_for` on three meshes, to show
+# that the grid's runs do not depend on the points (the peak must not move when they double).
+POINTS_CHECK = [(81, 27, 80), (81, 27, 120), (81, 27, 480), (81, 54, 160), (81, 54, 240),
+                (81, 54, 960), (243, 27, 120), (243, 27, 480)]
 
 
 def points_for(nx, ny):
@@ -44,8 +48,8 @@ def points_for(nx, ny):
     return round(BASE_POINTS * max(nx / BASE_NX, ny / BASE_NY))
 
 
-def run_id(nx, ny):
-    return f"mesh={nx}x{ny}_pts={points_for(nx, ny)}"
+def run_id(nx, ny, points=None):
+    return f"mesh={nx}x{ny}_pts={points or points_for(nx, ny)}"
 
 
 def run(args):
@@ -54,16 +58,17 @@ def run(args):
     path = out / "results.json"
     records = json.loads(path.read_text()) if path.is_file() else []
     done = {r["run"] for r in records if r["class"] in ("converged", "recovered")}
-    todo = [(nx, ny) for nx, ny in GRID if run_id(nx, ny) not in done]
+    runs = [(nx, ny, points_for(nx, ny)) for nx, ny in GRID] + POINTS_CHECK
+    todo = [m for m in dict.fromkeys(runs) if run_id(*m) not in done]
     # The largest first, so that two jobs end together.
     todo.sort(key=lambda m: -m[0] * m[1])
 
     def one(mesh):
-        nx, ny = mesh
-        ov = {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": points_for(nx, ny),
-              "time.end": END_S}
-        rec = runner.run_case(args.capsule, base, ov, out / run_id(nx, ny), args.timeout)
-        rec["nx"], rec["ny"] = nx, ny
+        nx, ny, points = mesh
+        ov = {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": points, "time.end": END_S}
+        rec = runner.run_case(args.capsule, base, ov, out / run_id(nx, ny, points),
+                              args.timeout)
+        rec["nx"], rec["ny"], rec["points"] = nx, ny, points
         return rec
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
@@ -123,9 +128,12 @@ def fit(runs, orders=None):
     return best
 
 
-def ok(records):
+def ok(records, grid=True):
+    """The completed runs of the grid (``grid``: those with `points_for`'s points), or all."""
     return [r for r in records if r["class"] in ("converged", "recovered")
-            and r.get("peak_pressure_pa") is not None]
+            and r.get("peak_pressure_pa") is not None
+            and (not grid or r.get("points", points_for(r["nx"], r["ny"]))
+                 == points_for(r["nx"], r["ny"]))]
 
 
 def lines_of(records, fixed, value):
@@ -168,6 +176,16 @@ def report(args):
             else:
                 text.append(f"- {fixed} = {k}, {name} = {sizes}: observed order {rr[0]:.2f} "
                             f"in {size}, limit {rr[1]:.6f} Pa")
+    text += ["", "Points check (the grid's points are `points_for`):", "",
+             "| mesh | points | peak ΔP (Pa) | vs the grid's run |", "|---|---|---|---|"]
+    grid_peak = {(r["nx"], r["ny"]): r["peak_pressure_pa"] for r in good}
+    for r in sorted(ok(records, grid=False), key=lambda r: (r["nx"], r["ny"], r["points"])):
+        if (r["nx"], r["ny"], r["points"]) not in POINTS_CHECK:
+            continue
+        ref = grid_peak.get((r["nx"], r["ny"]))
+        rel = f"{r['peak_pressure_pa'] / ref - 1:+.1e}" if ref else "—"
+        text.append(f"| {r['nx']}×{r['ny']} | {r['points']} (grid: "
+                    f"{points_for(r['nx'], r['ny'])}) | {r['peak_pressure_pa']:.6f} | {rel} |")
     out = "\n".join(text) + "\n"
     print(out)
     if args.table:
@@ -177,29 +195,32 @@ def report(args):
     return 0
 
 
+# The space reference of docs/STUDIES.md §3 (the diagonal ladder's Richardson limit), drawn
+# for comparison: this study measures how far it can be trusted.
+DIAGONAL_REFERENCE_PA = 0.355483
+
+
 def plot(records, model, path, load):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    P = model["P"]
     for k, line in lines_of(records, "nx", 2).items():
-        ax.plot([s for s, _, _ in line], [(pk / P - 1) * 100 for _, pk, _ in line], "o-",
-                label=f"nx = {k}")
+        ax.plot([s for s, _, _ in line], [pk for _, pk, _ in line], "o-", label=f"nx = {k}")
     for k, line in lines_of(records, "ny", 2).items():
-        bx.plot([s for s, _, _ in line], [(pk / P - 1) * 100 for _, pk, _ in line], "s-",
-                label=f"ny = {k}")
+        bx.plot([s for s, _, _ in line], [pk for _, pk, _ in line], "s-", label=f"ny = {k}")
     for a, name in ((ax, "ny (cells between the axis and the wall)"), (bx, "nx (cells along L)")):
-        a.axhline(0, color="k", lw=0.7)
+        a.axhline(DIAGONAL_REFERENCE_PA, color="k", lw=0.8, ls="--",
+                  label="§3 reference (diagonal ladder)")
         a.set_xscale("log")
         a.set_xlabel(name)
         a.legend(fontsize=8)
         a.grid(alpha=0.3)
-    ax.set_ylabel("peak ΔP vs the fitted limit P (%)")
+    ax.set_ylabel("peak ΔP (Pa)")
     ax.set_title("refining across the channel (the film)")
     bx.set_title("refining along the channel")
-    fig.suptitle(f"Coarse Fig. 3 scene, peak ΔP to 0.9 s; P = {P:.6f} Pa ({load})", fontsize=9)
+    fig.suptitle(f"Coarse Fig. 3 scene, peak ΔP to 0.9 s, dt = 1 ms ({load})", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
