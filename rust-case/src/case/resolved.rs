@@ -95,6 +95,7 @@ impl<'a> Resolved<'a> {
         let (inertia, inertia_reason) = case.resolved_inertia();
         let (domain, domain_reason) = case.resolved_domain();
         let mut warnings = wall_warnings(case);
+        warnings.extend(aspect_warning(case));
         let stiffest = case.capsules.iter().min_by(|a, b| {
             case.capsule_stability_dt(a)
                 .0
@@ -259,6 +260,38 @@ impl<'a> Resolved<'a> {
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("a resolved case serialises")
     }
+}
+
+/// The widest cell in the throat against its height, `(L/nx)/(H0/ny)`, above which a case
+/// with a capsule is warned: on the coarse Fig. 3 scene the peak ΔP is converged along the
+/// channel at 2.3 (the paper's 243×27) and errs low beyond it, by more the finer ny is
+/// (docs/STUDIES.md §3, "The error by direction": −0.27 % at 81×18, −0.74 % at 81×54), an error
+/// that cancels part of the one across the channel and makes such meshes look accurate.
+pub const MAX_THROAT_ASPECT: f64 = 3.0;
+
+/// The aspect the cells in the throat should not exceed, advised in the warning.
+const ADVISED_THROAT_ASPECT: f64 = 2.3;
+
+fn aspect_warning(case: &Case) -> Option<String> {
+    if case.capsules.is_empty() {
+        return None;
+    }
+    let (nx, ny) = (case.mesh.nx, case.mesh.ny);
+    let (dx, dy) = (case.channel.length / nx as f64, case.channel.h0 / ny as f64);
+    let aspect = dx / dy;
+    (aspect > MAX_THROAT_ASPECT).then(|| {
+        let advised = (case.channel.length / (ADVISED_THROAT_ASPECT * dy)).ceil();
+        format!(
+            "mesh.nx = {nx} and mesh.ny = {ny} make the cells in the throat {} times wider \
+             than high ({} µm × {} µm): the peak ΔP then errs low along the channel, by more \
+             the finer ny is, and partly cancels its error across it (docs/STUDIES.md §3, \
+             \"The error by direction\"); mesh.nx ≥ {advised} keeps them within {}",
+            significant(aspect, 2),
+            significant(dx * 1e6, 3),
+            significant(dy * 1e6, 3),
+            ADVISED_THROAT_ASPECT
+        )
+    })
 }
 
 /// What the mesh makes of the wall: a period of the cosine on fewer than 16 cells, or pores
