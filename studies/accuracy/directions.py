@@ -218,7 +218,7 @@ def plot(records, model, path, load):
         a.legend(fontsize=8)
         a.grid(alpha=0.3)
     ax.set_ylabel("peak ΔP (Pa)")
-    ax.set_title("refining across the channel (the film)")
+    ax.set_title("refining across the channel")
     bx.set_title("refining along the channel")
     fig.suptitle(f"Coarse Fig. 3 scene, peak ΔP to 0.9 s, dt = 1 ms ({load})", fontsize=9)
     fig.tight_layout()
