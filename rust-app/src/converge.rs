@@ -28,9 +28,10 @@ use toml::{Table, Value};
 /// ladder in every case (they follow the finer spacing).
 ///
 /// The directions' errors need not share a sign: on the coarse Fig. 3 scene the peak ΔP falls
-/// as `ny` is refined (the membrane smeared over a few cells across the channel) and rises as `nx` is
-/// (docs/STUDIES.md §3, "The error by direction"), so a ladder refining both sees their
-/// difference, whose observed order can be anything. One direction at a time measures each.
+/// as `ny` is refined (the membrane smeared over a few cells across the channel) and rises as
+/// `nx` is (docs/STUDIES.md §3, "The error by direction"), so a ladder refining both sees
+/// their difference, whose observed order can be anything. One direction at a time measures
+/// each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Refine {

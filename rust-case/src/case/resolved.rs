@@ -265,8 +265,8 @@ impl<'a> Resolved<'a> {
 /// The widest cell in the throat against its height, `(L/nx)/(H0/ny)`, above which a case
 /// with a capsule is warned: on the coarse Fig. 3 scene the peak ΔP is converged along the
 /// channel at 2.3 (the paper's 243×27) and errs low beyond it, by more the finer ny is
-/// (docs/STUDIES.md §3, "The error by direction": −0.27 % at 81×18, −0.74 % at 81×54), an error
-/// that cancels part of the one across the channel and makes such meshes look accurate.
+/// (docs/STUDIES.md §3, "The error by direction": −0.27 % at 81×18, −0.74 % at 81×54), an
+/// error that cancels part of the one across the channel and makes such meshes look accurate.
 pub const MAX_THROAT_ASPECT: f64 = 3.0;
 
 /// The aspect the cells in the throat should not exceed, advised in the warning.
