@@ -273,6 +273,15 @@ fn set_dotted_addresses_an_array_of_tables_by_a_1_based_index_or_all_at_once() {
     set_dotted(&mut case, "capsule.points", toml::Value::Integer(20)).unwrap();
     let caps = case["capsule"].as_array().unwrap();
     assert!(caps.iter().all(|c| c["points"].as_integer() == Some(20)));
+    // A single [capsule] table is the array of one.
+    let mut single: toml::Table = toml::from_str("[capsule]\npoints = 8\n").unwrap();
+    set_dotted(&mut single, "capsule.1.points", toml::Value::Integer(30)).unwrap();
+    assert_eq!(single["capsule"]["points"].as_integer(), Some(30));
+    let err = set_dotted(&mut single, "capsule[2].points", toml::Value::Integer(1)).unwrap_err();
+    assert!(
+        err.to_string().contains("1 table (indices 1 to 1)"),
+        "{err}"
+    );
     for bad in ["capsule.3.points", "capsule.0.points", "capsule.2"] {
         let err = set_dotted(&mut case, bad, toml::Value::Integer(1)).unwrap_err();
         assert_eq!(err.kind, "index", "{bad}");

@@ -192,7 +192,16 @@ fn set_in_value(
         tables: 0,
     };
     match entry {
-        Value::Table(inner) => set_in_table(inner, segments, depth, value),
+        // A single table is the array of one: `capsule.1.points` of a `[capsule]` case.
+        Value::Table(inner) => match segments[depth].parse::<usize>() {
+            Ok(1) if depth + 1 < segments.len() => set_in_table(inner, segments, depth + 1, value),
+            Ok(_) => Err(NotATable {
+                blocking: segments[..=depth].join("."),
+                kind: "index",
+                tables: 1,
+            }),
+            Err(_) => set_in_table(inner, segments, depth, value),
+        },
         Value::Array(items) if items.iter().all(Value::is_table) => {
             match segments[depth].parse::<usize>() {
                 Ok(k) if (1..=items.len()).contains(&k) && depth + 1 < segments.len() => {
