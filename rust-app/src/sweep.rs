@@ -18,6 +18,10 @@
 //! [slurm]                            # optional: the job array of `--engine slurm`
 //! partition = "debug"                # also: time, cpus_per_task, mem, account,
 //! time = "00:30:00"                  # extra = ["--qos=short"] (more #SBATCH lines)
+//!
+//! [uncertainty]                      # optional: a coarse companion of every run, and an
+//! coarsen = 2.0                      # error bar on its peak ΔP and blocking factor
+//! order = 1.0                        # ([`uncertainty`])
 //! ```
 //!
 //! Each run is the base case with the dotted keys set ([`grid::set_dotted`]), validated as a
@@ -38,12 +42,14 @@ pub mod grid;
 pub mod jobs;
 pub mod slurm;
 pub mod table;
+pub mod uncertainty;
 
 pub use error::SweepError;
 pub use grid::Axis;
 pub use jobs::{run_sweep, RunFailure, RunResult, RunStatus, SweepEvent, SweepOptions};
 pub use slurm::SlurmOptions;
 pub use table::{write_csv, Summary, SUMMARY_COLUMNS};
+pub use uncertainty::Uncertainty;
 
 use capsule_case::case::Case;
 use std::path::{Path, PathBuf};
@@ -71,6 +77,8 @@ pub struct Sweep {
     pub fluid: String,
     /// `[slurm]`, the options of the job array (`--engine slurm`); empty without the table.
     pub slurm: SlurmOptions,
+    /// `[uncertainty]`: a coarse companion of every run and the two-level error bars.
+    pub uncertainty: Option<Uncertainty>,
 }
 
 /// The top-level keys of a sweep file, for serde to refuse any other (`deny_unknown_fields`);
@@ -85,13 +93,16 @@ struct SweepKeys {
     name: Option<Value>,
     set: Option<Value>,
     slurm: Option<Value>,
+    uncertainty: Option<Value>,
 }
 
 /// One run of a sweep: where it lives, its swept values and its case.
 #[derive(Clone, Debug)]
 pub struct Run {
-    /// Position in the grid (row of `sweep.csv`).
+    /// Position in the grid (row of `sweep.csv`); a companion's comes after every grid run's.
     pub index: usize,
+    /// For the coarse companion of a run (`[uncertainty]`): that run's index.
+    pub companion_of: Option<usize>,
     /// `capillary_number=0.02__radius_ratio=1.63`: the directory name under `runs/`.
     pub id: String,
     /// The run directory, `SWEEP_DIR/runs/<id>`.
@@ -148,8 +159,8 @@ impl Sweep {
                 unknown,
                 top.get(unknown).map_or_else(String::new, |v| v.to_string()),
                 &format!(
-                    "one of the sweep keys `base`, `grid`, `set`, `name`, `fluid`, `slurm` \
-                     (case keys go in `[grid]` or `[set]`); {}",
+                    "one of the sweep keys `base`, `grid`, `set`, `name`, `fluid`, `slurm`, \
+                     `uncertainty` (case keys go in `[grid]` or `[set]`); {}",
                     message.trim()
                 ),
             ));
@@ -163,6 +174,20 @@ impl Sweep {
                     "slurm",
                     other.to_string(),
                     "a `[slurm]` table (partition, time, cpus_per_task, mem, account, extra)",
+                ))
+            }
+        };
+        let uncertainty = match top.remove("uncertainty") {
+            None => None,
+            Some(Value::Table(table)) => Some(
+                Uncertainty::from_table(&table)
+                    .map_err(|(key, value, expected)| invalid(&key, value, expected))?,
+            ),
+            Some(other) => {
+                return Err(invalid(
+                    "uncertainty",
+                    other.to_string(),
+                    "an `[uncertainty]` table (coarsen, order)",
                 ))
             }
         };
@@ -279,6 +304,7 @@ impl Sweep {
             set,
             fluid,
             slurm,
+            uncertainty,
         })
     }
 
@@ -318,12 +344,20 @@ impl Sweep {
             })?;
             runs.push(Run {
                 index,
+                companion_of: None,
                 id,
                 dir,
                 values,
                 case_text,
                 case,
             });
+        }
+        if let Some(u) = &self.uncertainty {
+            let companions = runs
+                .iter()
+                .map(|run| u.companion(run, runs.len() + run.index, sweep_dir, &self.path))
+                .collect::<Result<Vec<_>, _>>()?;
+            runs.extend(companions);
         }
         Ok(runs)
     }

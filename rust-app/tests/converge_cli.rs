@@ -225,7 +225,7 @@ fn a_ladder_of_one_direction_refines_only_that_direction() {
 fn a_train_is_refined_capsule_by_capsule() {
     use capsule::converge::{levels, Ladder, Refine};
     use capsule_case::case::Case;
-    let case = Case::from_file(&repo("cases/ci/train.toml")).unwrap();
+    let case = Case::from_file(repo("cases/ci/train.toml")).unwrap();
     let points: Vec<usize> = case.capsules.iter().map(|c| c.points).collect();
     assert_eq!(points.len(), 2, "the CI train has two capsules");
     let ladder = Ladder {

@@ -58,6 +58,8 @@ pub struct RunFailure {
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunResult {
     pub index: usize,
+    /// For a coarse companion (`[uncertainty]`): the index of the run it is the companion of.
+    pub companion_of: Option<usize>,
     pub id: String,
     pub dir: PathBuf,
     pub values: Vec<(String, toml::Value)>,
@@ -141,7 +143,12 @@ pub fn run_sweep(
         .map(|r| r.expect("every run has an outcome"))
         .collect();
     let keys: Vec<String> = sweep.axes.iter().map(|a| a.key.clone()).collect();
-    write_csv(&options.dir.join("sweep.csv"), &keys, &results)?;
+    write_csv(
+        &options.dir.join("sweep.csv"),
+        &keys,
+        &results,
+        sweep.uncertainty.as_ref(),
+    )?;
     Ok(results)
 }
 
@@ -182,6 +189,7 @@ pub(crate) fn prepare(run: &Run) -> Result<(), SweepError> {
 pub(crate) fn outcome(run: &Run, status: RunStatus, summary: Option<Summary>) -> RunResult {
     RunResult {
         index: run.index,
+        companion_of: run.companion_of,
         id: run.id.clone(),
         dir: run.dir.clone(),
         values: run.values.clone(),

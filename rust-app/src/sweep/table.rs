@@ -9,8 +9,13 @@
 //! `area_drift.max_abs`. A field the summary lacks or gives as `null` is an empty cell;
 //! `error` is empty for a run that completed and otherwise says why
 //! ([`super::RunFailure::reason`]).
+//!
+//! With `[uncertainty]` the coarse companions are not rows: each row gains, for the peak ΔP and
+//! the blocking factor, the companion's value (`…_coarse`) and the two-level uncertainty
+//! (`…_uncertainty`, [`super::uncertainty`]).
 
 use super::jobs::{RunResult, RunStatus};
+use super::uncertainty::{Uncertainty, UNCERTAIN_COLUMNS};
 use super::{grid, SweepError};
 use std::io::Write;
 use std::path::Path;
@@ -95,7 +100,12 @@ impl Summary {
 }
 
 /// Write `sweep.csv` for `results` (in grid order) with the swept `keys` as columns.
-pub fn write_csv(path: &Path, keys: &[String], results: &[RunResult]) -> Result<(), SweepError> {
+pub fn write_csv(
+    path: &Path,
+    keys: &[String],
+    results: &[RunResult],
+    uncertainty: Option<&Uncertainty>,
+) -> Result<(), SweepError> {
     let io = |cause| SweepError::Io {
         path: path.to_path_buf(),
         action: "write the sweep table",
@@ -105,9 +115,15 @@ pub fn write_csv(path: &Path, keys: &[String], results: &[RunResult]) -> Result<
     let mut header: Vec<String> = vec!["run_id".into()];
     header.extend(keys.iter().cloned());
     header.extend(SUMMARY_COLUMNS.iter().map(|c| c.to_string()));
+    if uncertainty.is_some() {
+        for column in UNCERTAIN_COLUMNS {
+            header.push(format!("{column}_coarse"));
+            header.push(format!("{column}_uncertainty"));
+        }
+    }
     header.extend(["complete".to_string(), "error".to_string()]);
     writeln!(out, "{}", csv_row(&header)).map_err(io)?;
-    for result in results {
+    for result in results.iter().filter(|r| r.companion_of.is_none()) {
         let mut row = vec![result.id.clone()];
         row.extend(result.values.iter().map(|(_, v)| grid::value_label(v)));
         for column in SUMMARY_COLUMNS {
@@ -117,6 +133,25 @@ pub fn write_csv(path: &Path, keys: &[String], results: &[RunResult]) -> Result<
                     .as_ref()
                     .map_or(String::new(), |s| s.cell(column)),
             );
+        }
+        if let Some(u) = uncertainty {
+            let companion = results
+                .iter()
+                .find(|c| c.companion_of == Some(result.index));
+            for column in UNCERTAIN_COLUMNS {
+                let fine = result.summary.as_ref().and_then(|s| s.number(column));
+                let coarse = companion
+                    .and_then(|c| c.summary.as_ref())
+                    .filter(|s| s.complete)
+                    .and_then(|s| s.number(column));
+                let text = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+                row.push(text(coarse));
+                let ratio = companion.and_then(|c| u.ratio(result, c));
+                row.push(text(match (fine, coarse, ratio) {
+                    (Some(f), Some(c), Some(r)) => Some(u.uncertainty(f, c, r)),
+                    _ => None,
+                }));
+            }
         }
         let complete = result.summary.as_ref().is_some_and(|s| s.complete)
             && !matches!(result.status, RunStatus::Failed(_));

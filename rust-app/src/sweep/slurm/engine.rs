@@ -450,7 +450,12 @@ pub fn collect(sweep: &Sweep, dir: &Path) -> Result<Collected, SlurmError> {
     }
     let table = dir.join("sweep.csv");
     let keys: Vec<String> = sweep.axes.iter().map(|a| a.key.clone()).collect();
-    write_csv(&table, &keys, &results(&runs, &states))?;
+    write_csv(
+        &table,
+        &keys,
+        &results(&runs, &states),
+        sweep.uncertainty.as_ref(),
+    )?;
     Ok(Collected::Written {
         table,
         missing: named(|s| !matches!(s, RunState::Done(_))),
