@@ -58,7 +58,7 @@ fn every_row_gets_its_coarse_companion_and_a_two_level_gci() {
         assert_eq!(coarse["settings"]["mesh"]["nx"], 12);
         assert_eq!(coarse["settings"]["mesh"]["ny"], 2);
         assert_eq!(coarse["settings"]["capsules"][0]["points"], 9, "{coarse}");
-        let r: f64 = ((24.0 * 4.0) / (12.0 * 2.0)).sqrt();
+        let r = ((24.0 * 4.0) / (12.0 * 2.0_f64)).sqrt();
         for name in ["peak_pressure_pa", "blocking_factor"] {
             let f = fine[name].as_f64().unwrap();
             let c = coarse[name].as_f64().unwrap();
