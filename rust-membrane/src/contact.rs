@@ -24,12 +24,22 @@
 //! is dropped (Eq. 15), like the membrane forces (crate doc). Between two membranes the forces
 //! are equal and opposite pair by pair (no net force), and they are zero beyond the range.
 //!
+//! **Full domain.** Each membrane is a closed ring ([`crate::FullRing`]) and there is no
+//! mirror: `E = Σ_{A<B} Σ_{i∈A, j∈B} φ(|X_i − X_j|) + Σ_i [φ(H(x_i) − y_i) + φ(H(x_i) + y_i)]`,
+//! every weight 1, the second wall term the real lower wall `y = −H(x)` (gap `H + y`). For a
+//! capsule on the axis whose ring is the mirrored half ring this is twice the half domain's
+//! `E`, so the forces on the ring are the half ring's on the upper nodes (and their mirror
+//! images below), the full force on the axis nodes: the two domains push the same way.
+//! [`Repulsion::forces_of`], [`Repulsion::energy_of`] and [`crossing_of`] take the
+//! [`RingKind`].
+//!
 //! # Crossing
 //!
 //! [`crossing`] tells whether two half rings (each closed along the axis) intersect: a
 //! segment of one crossing a segment of the other, or a node of one inside the other. The run
 //! stops with a named error when it happens despite the repulsion.
 
+use crate::RingKind;
 use nalgebra::Vector2;
 
 /// The wall `y = H(x)` as the repulsion needs it.
@@ -88,33 +98,56 @@ impl Repulsion {
 
     /// The energy `E` of the module doc (J/m) of the half rings `rings` and the wall.
     pub fn energy(&self, rings: &[&[Vector2<f64>]], wall: Option<&dyn Wall>) -> f64 {
+        self.energy_of(RingKind::Half, rings, wall)
+    }
+
+    /// The energy `E` (J/m) of `rings`, all of kind `kind` (module doc), and the wall.
+    pub fn energy_of(
+        &self,
+        kind: RingKind,
+        rings: &[&[Vector2<f64>]],
+        wall: Option<&dyn Wall>,
+    ) -> f64 {
         let mut e = 0.0;
         for (b, xb) in rings.iter().enumerate() {
             for xa in &rings[..b] {
                 for (i, p) in xa.iter().enumerate() {
                     for (j, q) in xb.iter().enumerate() {
-                        let w = weight(xa.len(), i) * weight(xb.len(), j);
-                        let mirror = Vector2::new(q.x, -q.y);
-                        e += w
-                            * (self.potential((p - q).norm())
-                                + self.potential((p - mirror).norm()));
+                        let w = weight(kind, xa.len(), i) * weight(kind, xb.len(), j);
+                        e += w * self.potential((p - q).norm());
+                        if kind == RingKind::Half {
+                            let mirror = Vector2::new(q.x, -q.y);
+                            e += w * self.potential((p - mirror).norm());
+                        }
                     }
                 }
             }
             if let Some(wall) = wall {
                 for (i, p) in xb.iter().enumerate() {
                     let h = wall.height(p.x);
-                    e += weight(xb.len(), i) * (self.potential(h - p.y) + self.potential(h + p.y));
+                    e += weight(kind, xb.len(), i)
+                        * (self.potential(h - p.y) + self.potential(h + p.y));
                 }
             }
         }
         e
     }
 
-    /// `−∇E` on every node of every ring (N/m), `y` dropped on the axis nodes. Only pairs
-    /// within the range add anything (a ring far from everything gets exact zeros).
+    /// `−∇E` on every node of every half ring (N/m), `y` dropped on the axis nodes. Only
+    /// pairs within the range add anything (a ring far from everything gets exact zeros).
     pub fn forces(
         &self,
+        rings: &[&[Vector2<f64>]],
+        wall: Option<&dyn Wall>,
+    ) -> Vec<Vec<Vector2<f64>>> {
+        self.forces_of(RingKind::Half, rings, wall)
+    }
+
+    /// `−∇E` on every node of `rings`, all of kind `kind` (N/m): for half rings with the
+    /// mirror images and `y` dropped on the axis nodes, for closed rings without either.
+    pub fn forces_of(
+        &self,
+        kind: RingKind,
         rings: &[&[Vector2<f64>]],
         wall: Option<&dyn Wall>,
     ) -> Vec<Vec<Vector2<f64>>> {
@@ -122,18 +155,23 @@ impl Repulsion {
             .iter()
             .map(|x| vec![Vector2::zeros(); x.len()])
             .collect();
-        let boxes: Vec<(Vector2<f64>, Vector2<f64>)> = rings.iter().map(|x| bounds(x)).collect();
+        let boxes: Vec<(Vector2<f64>, Vector2<f64>)> =
+            rings.iter().map(|x| bounds(kind, x)).collect();
+        let images: &[bool] = match kind {
+            RingKind::Half => &[false, true],
+            RingKind::Closed => &[false],
+        };
         for b in 0..rings.len() {
             for a in 0..b {
-                // Mirror images lie within the box mirrored: test |y| boxes.
+                // Mirror images lie within the box mirrored: half rings' boxes span ±max|y|.
                 if !near(&boxes[a], &boxes[b], self.range) {
                     continue;
                 }
                 let (xa, xb) = (rings[a], rings[b]);
                 for (i, p) in xa.iter().enumerate() {
                     for (j, q) in xb.iter().enumerate() {
-                        let w = weight(xa.len(), i) * weight(xb.len(), j);
-                        for mirror in [false, true] {
+                        let w = weight(kind, xa.len(), i) * weight(kind, xb.len(), j);
+                        for &mirror in images {
                             let q_image = if mirror { Vector2::new(q.x, -q.y) } else { *q };
                             let d = p - q_image;
                             let r = d.norm();
@@ -156,8 +194,9 @@ impl Repulsion {
             for (ring, x) in rings.iter().enumerate() {
                 for (i, p) in x.iter().enumerate() {
                     let (h, s) = (wall.height(p.x), wall.slope(p.x));
-                    let w = weight(x.len(), i);
-                    // g⁺ = H − y (upper wall), g⁻ = H + y (the lower wall, on the mirror image).
+                    let w = weight(kind, x.len(), i);
+                    // g⁺ = H − y (upper wall), g⁻ = H + y (the lower wall: the mirror image's
+                    // upper wall for a half ring, the real wall y = −H for a closed one).
                     for (g, dy) in [(h - p.y, -1.0), (h + p.y, 1.0)] {
                         if g < self.range {
                             f[ring][i] += Vector2::new(s, dy) * (w * self.pair_force(g));
@@ -166,36 +205,46 @@ impl Repulsion {
                 }
             }
         }
-        for fr in &mut f {
-            if let Some(last) = fr.len().checked_sub(1) {
-                fr[0].y = 0.0;
-                fr[last].y = 0.0;
+        if kind == RingKind::Half {
+            for fr in &mut f {
+                if let Some(last) = fr.len().checked_sub(1) {
+                    fr[0].y = 0.0;
+                    fr[last].y = 0.0;
+                }
             }
         }
         f
     }
 }
 
-/// `½` at the two axis nodes of a half ring, 1 elsewhere.
-fn weight(n: usize, i: usize) -> f64 {
-    if i == 0 || i + 1 == n {
+/// `½` at the two axis nodes of a half ring, 1 elsewhere (and everywhere on a closed ring).
+fn weight(kind: RingKind, n: usize, i: usize) -> f64 {
+    if kind == RingKind::Half && (i == 0 || i + 1 == n) {
         0.5
     } else {
         1.0
     }
 }
 
-/// The bounding box of the ring with its mirror image: `x` range and `y` from `−max|y|` to
-/// `max|y|`.
-fn bounds(x: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
+/// The bounding box of a half ring with its mirror image (`x` range and `y` from `−max|y|` to
+/// `max|y|`), or of a closed ring.
+fn bounds(kind: RingKind, x: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
     let mut lo = Vector2::repeat(f64::INFINITY);
     let mut hi = Vector2::repeat(f64::NEG_INFINITY);
     for p in x {
         lo.x = lo.x.min(p.x);
         hi.x = hi.x.max(p.x);
-        hi.y = hi.y.max(p.y.abs());
+        match kind {
+            RingKind::Half => hi.y = hi.y.max(p.y.abs()),
+            RingKind::Closed => {
+                lo.y = lo.y.min(p.y);
+                hi.y = hi.y.max(p.y);
+            }
+        }
     }
-    lo.y = -hi.y;
+    if kind == RingKind::Half {
+        lo.y = -hi.y;
+    }
     (lo, hi)
 }
 
@@ -207,17 +256,34 @@ fn near(a: &(Vector2<f64>, Vector2<f64>), b: &(Vector2<f64>, Vector2<f64>), gap:
 /// its first) cross: the first point found of a segment of `a` crossing a segment of `b`, or
 /// of a node of one strictly inside the other; `None` if they are apart.
 pub fn crossing(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> Option<Vector2<f64>> {
-    if !near(&bounds(a), &bounds(b), 0.0) {
+    crossing_of(RingKind::Half, a, b)
+}
+
+/// [`crossing`] for rings of kind `kind`: a closed ring's segments include the closing one
+/// from its last node to its first, and a node is inside it wherever it is (a half ring's
+/// polygon is closed along the axis, and a node on the axis is on its boundary).
+pub fn crossing_of(kind: RingKind, a: &[Vector2<f64>], b: &[Vector2<f64>]) -> Option<Vector2<f64>> {
+    if !near(&bounds(kind, a), &bounds(kind, b), 0.0) {
         return None;
     }
-    for sa in a.windows(2) {
-        for sb in b.windows(2) {
-            if let Some(p) = segments_cross(sa[0], sa[1], sb[0], sb[1]) {
+    let segments = |x: &[Vector2<f64>]| -> Vec<(Vector2<f64>, Vector2<f64>)> {
+        let mut s: Vec<_> = x.windows(2).map(|w| (w[0], w[1])).collect();
+        if kind == RingKind::Closed && x.len() > 2 {
+            s.push((x[x.len() - 1], x[0]));
+        }
+        s
+    };
+    let (sa, sb) = (segments(a), segments(b));
+    for &(p0, p1) in &sa {
+        for &(q0, q1) in &sb {
+            if let Some(p) = segments_cross(p0, p1, q0, q1) {
                 return Some(p);
             }
         }
     }
-    let inside = |p: &Vector2<f64>, ring: &[Vector2<f64>]| p.y > 0.0 && encloses(ring, p);
+    let inside = |p: &Vector2<f64>, ring: &[Vector2<f64>]| {
+        (kind == RingKind::Closed || p.y > 0.0) && encloses(ring, p)
+    };
     a.iter()
         .find(|p| inside(p, b))
         .or_else(|| b.iter().find(|p| inside(p, a)))
@@ -246,7 +312,9 @@ fn segments_cross(
     }
 }
 
-/// Whether `p` is inside the polygon of the half ring closed along the axis (even–odd rule).
+/// Whether `p` is inside the polygon of the ring (a half ring's closed along the axis, a
+/// closed ring's by its closing segment: the same wrap from the last node to the first;
+/// even–odd rule).
 fn encloses(ring: &[Vector2<f64>], p: &Vector2<f64>) -> bool {
     let n = ring.len();
     let mut inside = false;

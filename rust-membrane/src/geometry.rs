@@ -155,3 +155,106 @@ pub fn try_correct_area(
         enclosed_area(x)
     )))
 }
+
+// ---------------------------------------------------------------------------------------
+// The closed ring of the full channel (`FullRing`): the polygon is the ring itself, no mirror.
+// ---------------------------------------------------------------------------------------
+
+/// Area of a closed ring (its shoelace area, positive counter-clockwise), m²:
+/// `½ Σ_j (x_j y_{j+1} − x_{j+1} y_j)`, indices mod N. For the mirror image of a half ring
+/// it equals [`enclosed_area`] of the half to rounding.
+pub fn ring_area(x: &[Vector2<f64>]) -> f64 {
+    let n = x.len();
+    0.5 * (0..n)
+        .map(|j| {
+            let (p, q) = (x[j], x[(j + 1) % n]);
+            p.x * q.y - q.x * p.y
+        })
+        .sum::<f64>()
+}
+
+/// Perimeter of a closed ring (closing segment included), m.
+pub fn ring_perimeter(x: &[Vector2<f64>]) -> f64 {
+    let n = x.len();
+    (0..n).map(|j| (x[(j + 1) % n] - x[j]).norm()).sum()
+}
+
+/// Area centroid `(x̄, ȳ)` of the polygon of a closed ring, m.
+pub fn ring_centroid(x: &[Vector2<f64>]) -> Vector2<f64> {
+    let n = x.len();
+    let (mut twice_area, mut mx, mut my) = (0.0, 0.0, 0.0);
+    for j in 0..n {
+        let (p, q) = (x[j], x[(j + 1) % n]);
+        let c = p.x * q.y - q.x * p.y;
+        twice_area += c;
+        mx += (p.x + q.x) * c;
+        my += (p.y + q.y) * c;
+    }
+    Vector2::new(mx / (3.0 * twice_area), my / (3.0 * twice_area))
+}
+
+/// Largest absolute discrete curvature `max_i |c_i|` of a closed ring, 1/m.
+pub fn ring_max_curvature(x: &[Vector2<f64>]) -> f64 {
+    super::bending::curvatures(x, true)
+        .into_iter()
+        .fold(0.0, |m, c| m.max(c.abs()))
+}
+
+/// [`try_correct_area`] for a closed ring: every node moves along its outward chord normal
+/// `(t_y, −t_x)/|t|`, `t = X_{j+1} − X_{j−1}` (indices mod N), by one uniform distance δ
+/// found by Newton on the exact quadratic `A(δ)` of the shoelace area.
+pub fn try_correct_ring_area(
+    x: &[Vector2<f64>],
+    target: f64,
+) -> Result<Vec<Vector2<f64>>, MembraneError> {
+    let fail = |reason: String| MembraneError::AreaCorrection { target, reason };
+    let n = x.len();
+    if n < 3 {
+        return Err(MembraneError::PointCount {
+            what: "area correction",
+            got: n,
+            expected: "at least 3".into(),
+        });
+    }
+    if !(target > 0.0 && target.is_finite()) {
+        return Err(fail("the target area must be finite and > 0".into()));
+    }
+    let normals: Vec<Vector2<f64>> = (0..n)
+        .map(|j| {
+            let t = x[(j + 1) % n] - x[(j + n - 1) % n];
+            Vector2::new(t.y, -t.x).normalize()
+        })
+        .collect();
+    // A(δ) = A(0) + a1 δ + a2 δ² with the shoelace of X + δ n.
+    let cross = |p: Vector2<f64>, q: Vector2<f64>| p.x * q.y - q.x * p.y;
+    let (mut a1, mut a2) = (0.0, 0.0);
+    for j in 0..n {
+        let k = (j + 1) % n;
+        a1 += 0.5 * (cross(x[j], normals[k]) + cross(normals[j], x[k]));
+        a2 += 0.5 * cross(normals[j], normals[k]);
+    }
+    let shifted = |delta: f64| -> Vec<Vector2<f64>> {
+        x.iter().zip(&normals).map(|(p, m)| p + m * delta).collect()
+    };
+    let mut delta = 0.0;
+    for _ in 0..60 {
+        let residual = ring_area(&shifted(delta)) - target;
+        if residual.abs() <= 1e-13 * target {
+            return Ok(shifted(delta));
+        }
+        let slope = a1 + 2.0 * a2 * delta;
+        if slope == 0.0 || !slope.is_finite() {
+            return Err(fail(format!(
+                "the area does not change along the normals at shift {delta:e} m"
+            )));
+        }
+        delta -= residual / slope;
+        if !delta.is_finite() {
+            break;
+        }
+    }
+    Err(fail(format!(
+        "Newton on the normal shift did not converge (area {:e} m²)",
+        ring_area(x)
+    )))
+}

@@ -9,7 +9,8 @@
 //! `X_j` to `X_{j+1}` and has length `ℓ_j`, unit tangent `t_j = (X_{j+1} − X_j)/ℓ_j` and an
 //! unstressed length `ℓ0_j`. Node 0 is the front of the capsule, node `N−1` its rear; both lie
 //! on the symmetry plane `y = 0` and the nodes run counter-clockwise through the upper half.
-//! The lower half is the mirror image (`FullRing` builds it explicitly, for the tests).
+//! The lower half is the mirror image (`FullRing` builds it explicitly: the membrane of the
+//! full channel, and the reference of the tests).
 //!
 //! # Tension (Eqs. 8–10)
 //!
@@ -76,9 +77,16 @@
 //!
 //! # Several capsules
 //!
-//! [`MembraneSet`] holds the membranes of several capsules (each a half ring on the axis) as
-//! one structure, with the short-range repulsion of [`contact`] between them and the wall
-//! (docs/PHYSICS.md §10).
+//! [`MembraneSet`] holds the membranes of several capsules as one structure (each a half ring
+//! on the axis in the half channel, a closed [`FullRing`] in the full channel: [`Ring`]), with
+//! the short-range repulsion of [`contact`] between them and the wall (docs/PHYSICS.md §10).
+//!
+//! # The full channel
+//!
+//! In the full channel `−H(x) ≤ y ≤ H(x)` there is no symmetry plane: the membrane is the
+//! closed ring [`FullRing`] (both halves, `2(N − 1)` nodes for a case's `points = N`), the
+//! forces are Eq. 18 on the closed loop (no boundary term: the loop has no ends), and Eq. 15
+//! does not apply — every node moves with the fluid (Eq. 11).
 //!
 //! # Advection (Eq. 11)
 //!
@@ -88,6 +96,7 @@
 //! `capsule-coupling`, chooses); the end nodes are put back on `y = 0` (Eq. 15 / symmetry).
 
 mod bending;
+mod capsule_ring;
 pub mod contact;
 mod elastic;
 mod geometry;
@@ -95,9 +104,11 @@ pub mod law;
 mod ring;
 mod set;
 
+pub use capsule_ring::{Ring, RingKind};
 pub use geometry::{
     centroid, correct_area, enclosed_area, front_x, max_curvature, max_tension, perimeter, rear_x,
-    try_correct_area,
+    ring_area, ring_centroid, ring_max_curvature, ring_perimeter, try_correct_area,
+    try_correct_ring_area,
 };
 pub use law::{Hookean, Law, NeoHookean, Skalak, TensionLaw};
 pub use ring::FullRing;

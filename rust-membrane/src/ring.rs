@@ -1,9 +1,19 @@
 //! The full closed ring: the whole capsule, both halves, with the same elastic segments and
 //! bending energy as the half membrane (one kernel each, `membrane::elastic` and
-//! `membrane::bending`, on a closed loop). The simulation never
-//! uses it; it is the reference the half-domain treatment of the symmetry plane (Eq. 15) is
-//! checked against, and the natural object for the invariance tests (zero net force and
-//! torque, translation and rotation).
+//! `membrane::bending`, on a closed loop).
+//!
+//! It is the membrane of a capsule in the **full channel** (`channel.domain = "full"`, or
+//! `"auto"` with a capsule off the axis): no node is on a symmetry plane, so Eq. 15 does not
+//! apply and every node moves freely (Eq. 11) under the Eq. 18 forces
+//! `F_k = h (T_k t_k − T_{k−1} t_{k−1})` of the closed loop. It is also the reference the
+//! half-domain treatment of the symmetry plane (Eq. 15) is checked against, and the natural
+//! object for the invariance tests (zero net force and torque, translation and rotation).
+//!
+//! **Points.** A case's `capsule.points` is the node count of the half ring (`N` nodes over
+//! the half circle, `N − 1` segments of the angle `π/(N−1)`); the closed ring of the same
+//! capsule keeps that spacing and has `2(N − 1)` nodes ([`FullRing::from_capsule`]): the half
+//! circle's nodes and their mirror images, so that a capsule on the axis is, at t = 0, exactly
+//! the mirrored half ring.
 
 use super::bending;
 use super::elastic::{self, Topology};
@@ -99,6 +109,48 @@ impl FullRing {
             },
             x,
         )
+    }
+
+    /// The initial closed ring of a validated case's capsule: the pre-inflated half circle of
+    /// [`Membrane::pre_inflated_half_circle`] (`capsule.points` nodes, front at node 0)
+    /// mirrored ([`FullRing::mirror`]: `2(points − 1)` nodes, the same spacing, the mirrored
+    /// rest lengths) and moved to `y = centre_y`. On the axis the ring is the mirror image of
+    /// the half ring bit for bit.
+    pub fn from_capsule(c: &capsule_case::case::Capsule) -> (FullRing, Vec<Vector2<f64>>) {
+        let (half, x_half) = Membrane::from_capsule(c);
+        let (ring, mut x) = FullRing::mirror(&half, &x_half);
+        if c.centre_y != 0.0 {
+            for p in &mut x {
+                p.y += c.centre_y;
+            }
+        }
+        (ring, x)
+    }
+
+    /// Number of ring nodes of a capsule of `half_points` nodes on the half ring,
+    /// `2(half_points − 1)` (module doc, "Points").
+    pub fn points_of(half_points: usize) -> usize {
+        2 * (half_points - 1)
+    }
+
+    /// Segment lengths `ℓ_j` (segment `j` joins node `j` to `(j+1) mod N`), m.
+    pub fn segment_lengths(&self, x: &[Vector2<f64>]) -> Vec<f64> {
+        self.check(x);
+        elastic::lengths(x, Topology::Closed)
+    }
+
+    /// Tension at each node (for output): the mean of its two segments' tensions, Pa.
+    pub fn nodal_tensions(&self, x: &[Vector2<f64>]) -> Vec<f64> {
+        let t = self.tensions(x);
+        let n = self.points();
+        (0..n).map(|k| 0.5 * (t[(k + n - 1) % n] + t[k])).collect()
+    }
+
+    /// Advection, Eq. 11: `B + dt·U` at every node (no node is constrained).
+    pub fn advect(&self, x_n: &[Vector2<f64>], u: &[Vector2<f64>], dt: f64) -> Vec<Vector2<f64>> {
+        self.check(x_n);
+        self.check(u);
+        x_n.iter().zip(u).map(|(x, u)| x + u * dt).collect()
     }
 
     /// Number of nodes (= number of segments).

@@ -1,23 +1,31 @@
-//! Several membranes as one structure: the capsules of a case, each its own half ring
-//! ([`Membrane`], Eqs. 8–10, 15, 18), and the repulsion between them and the wall
+//! Several membranes as one structure: the capsules of a case, each its own ring ([`Ring`]:
+//! a half ring, [`crate::Membrane`], Eqs. 8–10, 15, 18, in the half channel; a closed ring,
+//! [`crate::FullRing`], in the full channel), and the repulsion between them and the wall
 //! ([`crate::contact`], docs/PHYSICS.md §10).
 //!
 //! The coupling works on one list of node positions: the rings' nodes one after the other, in
 //! the order of the case's capsules; [`MembraneSet::ranges`] says which slice is which ring.
 //! The forces are each ring's membrane forces plus the repulsion; the advection is each
-//! ring's (its end nodes kept on the axis). With one capsule and no contact the forces are the
-//! ring's own, bit for bit.
+//! ring's (a half ring's end nodes kept on the axis). With one capsule and no contact the
+//! forces are the ring's own, bit for bit.
+//!
+//! **Which ring.** The case's resolved domain decides ([`capsule_case::case::Case::resolved_domain`]):
+//! every capsule is a half ring in the half channel and a closed ring of `2(points − 1)` nodes
+//! in the full one ([`crate::FullRing`], "Points"); a set never mixes the two.
 
 use crate::contact::{Repulsion, Wall};
-use crate::{Membrane, MembraneParams};
+use crate::{FullRing, Membrane};
+use crate::{MembraneParams, Ring, RingKind};
 use capsule_case::channel::Channel;
+use capsule_case::channel::Domain;
 use nalgebra::Vector2;
 use std::ops::Range;
 
 /// The capsules' membranes and their contact.
 #[derive(Clone, Debug)]
 pub struct MembraneSet {
-    pub rings: Vec<Membrane>,
+    /// Every ring of one kind ([`MembraneSet::kind`]).
+    pub rings: Vec<Ring>,
     /// `None`: no repulsion (`contact.model = "none"`).
     pub repulsion: Option<Repulsion>,
     /// The wall the membranes are repelled from.
@@ -25,13 +33,22 @@ pub struct MembraneSet {
 }
 
 impl MembraneSet {
-    /// The membranes of a validated case at t = 0 (each capsule's pre-inflated half circle)
-    /// and their positions, concatenated.
+    /// The kind of ring of a case's capsules: closed in the full channel, half otherwise.
+    pub fn kind_of(case: &capsule_case::case::Case) -> RingKind {
+        match case.resolved_domain().0 {
+            Domain::Full => RingKind::Closed,
+            _ => RingKind::Half,
+        }
+    }
+
+    /// The membranes of a validated case at t = 0 (each capsule's pre-inflated half circle,
+    /// or its closed circle in the full channel) and their positions, concatenated.
     pub fn from_case(case: &capsule_case::case::Case) -> (MembraneSet, Vec<Vector2<f64>>) {
+        let kind = Self::kind_of(case);
         let mut rings = Vec::new();
         let mut x = Vec::new();
         for c in &case.capsules {
-            let (m, xc) = Membrane::from_capsule(c);
+            let (m, xc) = Ring::from_capsule(c, kind);
             rings.push(m);
             x.extend(xc);
         }
@@ -51,7 +68,9 @@ impl MembraneSet {
         case: &capsule_case::case::Case,
         rest_lengths: &[f64],
     ) -> Result<MembraneSet, String> {
-        let segments: usize = case.capsules.iter().map(|c| c.points - 1).sum();
+        let kind = Self::kind_of(case);
+        let count = |c: &capsule_case::case::Capsule| Ring::segments_of(kind, c.points);
+        let segments: usize = case.capsules.iter().map(count).sum();
         if segments != rest_lengths.len() {
             return Err(format!(
                 "{} rest lengths for the {} segments of the case's {} capsule(s)",
@@ -63,21 +82,28 @@ impl MembraneSet {
         let mut rings = Vec::new();
         let mut start = 0;
         for c in &case.capsules {
-            let l0 = rest_lengths[start..start + c.points - 1].to_vec();
-            start += c.points - 1;
-            rings.push(
-                Membrane::new(l0, MembraneParams::from_capsule(c))
-                    .map_err(|e| format!("rest lengths: {e}"))?,
-            );
+            let l0 = rest_lengths[start..start + count(c)].to_vec();
+            start += count(c);
+            let params = MembraneParams::from_capsule(c);
+            let ring = match kind {
+                RingKind::Half => Membrane::new(l0, params).map(Ring::Half),
+                RingKind::Closed => FullRing::new(l0, params).map(Ring::Closed),
+            };
+            rings.push(ring.map_err(|e| format!("rest lengths: {e}"))?);
         }
         let (mut set, _) = MembraneSet::from_case(case);
         set.rings = rings;
         Ok(set)
     }
 
+    /// The kind of the set's rings (half when it has none).
+    pub fn kind(&self) -> RingKind {
+        self.rings.first().map_or(RingKind::Half, Ring::kind)
+    }
+
     /// Total number of nodes.
     pub fn points(&self) -> usize {
-        self.rings.iter().map(Membrane::points).sum()
+        self.rings.iter().map(Ring::points).sum()
     }
 
     /// The slice of the concatenated positions that is each ring's.
@@ -109,7 +135,7 @@ impl MembraneSet {
     pub fn rest_lengths(&self) -> Vec<f64> {
         self.rings
             .iter()
-            .flat_map(|m| m.rest_lengths.iter().copied())
+            .flat_map(|m| m.rest_lengths().iter().copied())
             .collect()
     }
 
@@ -120,7 +146,9 @@ impl MembraneSet {
     /// The repulsion forces alone (N/m), concatenated.
     pub fn contact_forces(&self, x: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
         match &self.repulsion {
-            Some(r) => r.forces(&self.split(x), self.wall()).concat(),
+            Some(r) => r
+                .forces_of(self.kind(), &self.split(x), self.wall())
+                .concat(),
             None => vec![Vector2::zeros(); x.len()],
         }
     }
@@ -135,7 +163,7 @@ impl MembraneSet {
             .flat_map(|(m, xr)| m.nodal_forces(xr))
             .collect();
         if let Some(r) = &self.repulsion {
-            let fc = r.forces(&parts, self.wall()).concat();
+            let fc = r.forces_of(self.kind(), &parts, self.wall()).concat();
             for (f, fc) in f.iter_mut().zip(fc) {
                 // Only where the repulsion acts, so a set apart from everything keeps its
                 // membrane forces bit for bit.
@@ -159,10 +187,10 @@ impl MembraneSet {
             .sum();
         own + self
             .repulsion
-            .map_or(0.0, |r| r.energy(&parts, self.wall()))
+            .map_or(0.0, |r| r.energy_of(self.kind(), &parts, self.wall()))
     }
 
-    /// Eq. 11 for every ring (end nodes kept on the axis).
+    /// Eq. 11 for every ring (a half ring's end nodes kept on the axis).
     pub fn advect(&self, x_n: &[Vector2<f64>], u: &[Vector2<f64>], dt: f64) -> Vec<Vector2<f64>> {
         let (xs, us) = (self.split(x_n), self.split(u));
         self.rings
@@ -178,7 +206,7 @@ impl MembraneSet {
         let parts = self.split(x);
         for b in 0..parts.len() {
             for a in 0..b {
-                if let Some(p) = crate::contact::crossing(parts[a], parts[b]) {
+                if let Some(p) = crate::contact::crossing_of(self.kind(), parts[a], parts[b]) {
                     return Some((a, b, p));
                 }
             }

@@ -51,7 +51,7 @@ fn two_rings(
         p.y += wobble * rng.symmetric();
     }
     let set = MembraneSet {
-        rings: vec![ma, mb],
+        rings: vec![ma.into(), mb.into()],
         repulsion: Some(repulsion()),
         wall,
     };
@@ -260,7 +260,7 @@ fn drive_together(repulsion: Option<Repulsion>, speed: f64, steps: usize) -> (f6
         paper_params(),
     );
     let set = MembraneSet {
-        rings: vec![ma, mb],
+        rings: vec![ma.into(), mb.into()],
         repulsion,
         wall: None,
     };
