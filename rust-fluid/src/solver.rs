@@ -415,10 +415,11 @@ impl ChannelFlow {
         Ok(())
     }
 
-    /// The inlet pressure (Pa) the gauge correction of `d` would add (no solve).
+    /// The inlet pressure (Pa) the gauge correction of `d` would add (no solve): the mean over
+    /// the inlet's height (`Hs`, or `2Hs` in the full channel), as [`Self::inlet_pressure_of`].
     pub(crate) fn gauge_inlet_pressure(&self, d: &[f64]) -> f64 {
         let gauge = self.gauge.as_ref().expect("gauge_load built it");
-        self.settings.viscosity / self.mesh.channel.hs * gauge.inlet_functional(d)
+        self.settings.viscosity / self.mesh.inlet_height() * gauge.inlet_functional(d)
     }
 
     /// Newton's method for `K u + c(u·∇u, v) = b`: each iteration solves
