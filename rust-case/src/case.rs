@@ -290,12 +290,14 @@ pub struct Capsule {
     pub pre_stress: f64,
     /// `K = E h/(1−ν²)` (N/m).
     pub line_stiffness: f64,
-    /// Lagrangian points on the simulated half membrane (both ends on the symmetry plane).
+    /// Lagrangian points on the half membrane (both ends on the symmetry plane) of the half
+    /// channel; in the full channel the closed ring keeps their spacing and has
+    /// `2(points − 1)` nodes (`capsule_membrane::FullRing`, "Points").
     pub points: usize,
     /// Initial centre (m): `centre_x` along the axis ...
     pub centre_x: f64,
-    /// ... and `centre_y` across it: 0, on the axis (a half ring in the half domain), until
-    /// the full channel exists (issue 13).
+    /// ... and `centre_y` across it: 0 on the axis (a half ring in the half domain); another
+    /// value needs the full channel (a closed ring; `channel.domain = "auto"` picks it).
     pub centre_y: f64,
     /// Optional area-conserving correction of the positions after each step.
     pub area_correction: bool,

@@ -447,7 +447,7 @@ fn touching_is_distance_equal_to_radius() {
     // A radius equal to the distance to the wall from the default centre is rejected; one a
     // hair smaller is accepted.
     let c = capsule_case::case::PAPER_CHANNEL;
-    let (d, _) = capsule_case::case::distance_to_wall(&c, c.length / 6.0);
+    let (d, _) = capsule_case::case::distance_to_wall(&c, c.length / 6.0, 0.0);
     let at = format!("{d:e}");
     let below = format!("{:e}", d * (1.0 - 1e-9));
     let edits = |r: &str| {

@@ -191,18 +191,16 @@ fn overlapping_or_touching_capsules_are_rejected_naming_both() {
 }
 
 #[test]
-fn a_capsule_off_the_axis_is_rejected_until_the_full_channel_exists() {
+fn a_capsule_off_the_axis_is_rejected_in_the_half_channel_and_taken_by_auto() {
     let m = err(&with_capsules(
         &["centre_x = 0.6e-3\ncentre_y = 0.1e-3"],
-        "",
+        "[channel]\nhs = 0.5e-3\nh0 = 0.215e-3\nlength = 4.5e-3\ndomain = \"half\"\n",
     ));
     assert!(m.contains("`capsule[1].centre_y` = 1e-4"), "{m}");
-    assert!(
-        m.contains("full channel") && m.contains("not built yet"),
-        "{m}"
-    );
-    let m = err(&text(&[("capsule.centre_y", Some("-1e-5"))]));
-    assert!(m.contains("`capsule.centre_y`"), "{m}");
+    assert!(m.contains("full channel"), "{m}");
+    // "auto" takes a capsule off the axis into the full channel.
+    let off = parse(&text(&[("capsule.centre_y", Some("-1e-5"))])).unwrap();
+    assert_eq!(off.resolved_domain().0, capsule_case::channel::Domain::Full);
     // 0 is the axis: accepted
     assert!(parse(&text(&[("capsule.centre_y", Some("0.0"))])).is_ok());
 }

@@ -1,7 +1,8 @@
 //! The full channel `−H(x) ≤ y ≤ H(x)` (`channel.domain = "full"`): its mesh is the half
 //! mesh and its mirror image, with the wall on both sides; its mesh file records the domain
 //! and reads back; its checksum; and the case key (default `"auto"`, resolved to half with
-//! its reason; `"full"` with a capsule refused for now).
+//! its reason when every capsule is on the axis, to full when one is not; a capsule off the
+//! axis refused in `"half"`, one that reaches either wall refused).
 
 #[macro_use]
 mod case_common;
@@ -224,23 +225,94 @@ fn full_single_phase_is_meshed_full_and_in_the_resolved_json() {
 }
 
 rejects!(
-    rejects_a_capsule_in_the_full_channel,
-    with_domain("\"full\"", true),
-    "channel.domain",
-    "full"
-);
-rejects!(
     rejects_an_unknown_domain,
     with_domain("\"quarter\"", false),
     "channel.domain",
     "quarter"
 );
 
+/// A capsule of `a = H0` (ā = 1) at `centre_y` in the given domain.
+fn off_axis(
+    domain: &'static str,
+    centre_y: &'static str,
+) -> Vec<(&'static str, Option<&'static str>)> {
+    let mut e = with_domain(domain, true);
+    e.push(("capsule.radius_ratio", Some("1.0")));
+    e.push(("capsule.centre_y", Some(centre_y)));
+    e
+}
+
 #[test]
-fn the_refusal_says_what_is_missing() {
-    let msg = error(&with_domain("\"full\"", true));
+fn a_capsule_in_the_full_channel_is_accepted_on_and_off_the_axis() {
+    let on = parse(&with_domain("\"full\"", true)).unwrap();
+    assert_eq!(on.resolved_domain().0, Domain::Full);
+    let off = parse(&off_axis("\"full\"", "-0.1e-3")).unwrap();
+    assert_eq!(off.capsules[0].centre_y, -0.1e-3);
+    assert_eq!(off.resolved_domain().0, Domain::Full);
+}
+
+#[test]
+fn auto_picks_the_full_channel_for_a_capsule_off_the_axis_and_says_why() {
+    let case = parse(&off_axis("\"auto\"", "0.1e-3")).unwrap();
+    let (d, why) = case.resolved_domain();
+    assert_eq!(d, Domain::Full);
     assert!(
-        msg.contains("closed membrane ring") && msg.contains("not built yet"),
+        why.starts_with("auto:") && why.contains("capsule is off the axis (centre_y = 1e-4 m)"),
+        "{why}"
+    );
+    assert_eq!(case.quad_mesh().domain(), Domain::Full);
+    let json: serde_json::Value =
+        serde_json::from_str(&capsule_case::case::resolved::Resolved::new(&case).to_json())
+            .unwrap();
+    assert_eq!(json["derived"]["domain"], "full");
+    assert_eq!(json["capsules"][0]["centre_y"], 0.1e-3);
+    // The wall clearance is to the nearer wall, the upper one here.
+    let clear = json["derived"]["capsules"][0]["wall_clearance_m"]
+        .as_f64()
+        .unwrap();
+    let on_axis = parse(&off_axis("\"auto\"", "0.0")).unwrap();
+    let json0: serde_json::Value =
+        serde_json::from_str(&capsule_case::case::resolved::Resolved::new(&on_axis).to_json())
+            .unwrap();
+    let clear0 = json0["derived"]["capsules"][0]["wall_clearance_m"]
+        .as_f64()
+        .unwrap();
+    assert!(clear < clear0 - 0.05e-3 && clear > 0.0, "{clear} {clear0}");
+}
+
+rejects!(
+    rejects_a_capsule_off_the_axis_in_the_half_channel,
+    off_axis("\"half\"", "0.1e-3"),
+    "capsule.centre_y",
+    "1e-4"
+);
+rejects!(
+    rejects_a_capsule_through_the_upper_wall,
+    off_axis("\"auto\"", "0.25e-3"),
+    "capsule.centre_y",
+    "2.5e-4"
+);
+rejects!(
+    rejects_a_capsule_through_the_lower_wall,
+    off_axis("\"full\"", "-0.25e-3"),
+    "capsule.centre_y",
+    "-2.5e-4"
+);
+
+#[test]
+fn the_refusals_off_the_axis_say_why() {
+    let msg = error(&off_axis("\"half\"", "0.1e-3"));
+    assert!(
+        msg.contains("channel.domain = \"half\"") && msg.contains("full channel"),
+        "{msg}"
+    );
+    // Inside the channel (|y| + a = 0.427 < H = 0.42875 mm) but nearer the converging wall
+    // than its radius (0.2136 mm).
+    let msg = error(&off_axis("\"full\"", "-0.212e-3"));
+    assert!(msg.contains("y = ±H(x)"), "{msg}");
+    let msg = error(&off_axis("\"auto\"", "0.212e-3"));
+    assert!(
+        msg.contains("`capsule.centre_y`") && msg.contains("nearer wall"),
         "{msg}"
     );
 }

@@ -1,7 +1,10 @@
-//! How far the capsule's centre is from the wall of the channel: the minimum distance from a
-//! point on the axis to the curve `y = H(x)`, `0 ≤ x ≤ L` (Eq. 1).
+//! How far the capsule's centre is from the wall of the channel: the minimum distance from the
+//! centre `(xc, yc)` to the nearer of the two walls `y = ±H(x)`, `0 ≤ x ≤ L` (Eq. 1). For a
+//! centre inside the channel (`|yc| < H(xc)`) the nearer wall is the one on its side,
+//! `y = sign(yc)·H(x)` (the other is farther by `2|yc|` at least in `y`), so the distance is
+//! that from `(xc, |yc|)` to `y = H(x)`.
 //!
-//! `d²(x) = (x − xc)² + H(x)²` can have several local minima (a capsule upstream of the throat
+//! `d²(x) = (x − xc)² + (H(x) − |yc|)²` can have several local minima (a capsule upstream of the throat
 //! sees the converging wall; one far downstream the diverging one), so it is sampled densely
 //! over the whole wall and every sampled local minimum is refined by golden-section search on
 //! the bracket of its two neighbours. The end points `x = 0` and `x = L` are samples.
@@ -13,11 +16,13 @@ use crate::channel::Channel;
 /// finer than `L/SAMPLES`; Eq. 1 never does.
 const SAMPLES: usize = 4096;
 
-/// Minimum distance (m) from `(xc, 0)` to the wall `y = H(x)`, and the `x` where it occurs.
-pub fn distance_to_wall(channel: &Channel, xc: f64) -> (f64, f64) {
+/// Minimum distance (m) from `(xc, yc)` to the nearer wall `y = ±H(x)` (module doc: for a
+/// centre inside the channel), and the `x` where it occurs.
+pub fn distance_to_wall(channel: &Channel, xc: f64, yc: f64) -> (f64, f64) {
     let l = channel.length;
+    let yc = yc.abs();
     let d2 = |x: f64| {
-        let h = channel.height(x);
+        let h = channel.height(x) - yc;
         (x - xc) * (x - xc) + h * h
     };
     let xs: Vec<f64> = (0..=SAMPLES)
@@ -85,22 +90,37 @@ mod tests {
     #[test]
     fn straight_channel_distance_is_the_half_height() {
         let c = Channel::cosine(1e-3, 1e-3, 5e-3, 1);
-        let (d, _) = distance_to_wall(&c, 2e-3);
+        let (d, _) = distance_to_wall(&c, 2e-3, 0.0);
         assert!((d - 1e-3).abs() < 1e-15);
     }
 
     #[test]
     fn at_the_throat_the_distance_is_h0() {
-        let (d, x) = distance_to_wall(&seed(), 2.25e-3);
+        let (d, x) = distance_to_wall(&seed(), 2.25e-3, 0.0);
         assert!((d - 0.215e-3).abs() < 1e-15, "{d}");
         assert!((x - 2.25e-3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn off_the_axis_the_distance_is_to_the_nearer_wall_on_either_side() {
+        let c = Channel::cosine(1e-3, 1e-3, 5e-3, 1);
+        for yc in [0.3e-3, -0.3e-3] {
+            let (d, _) = distance_to_wall(&c, 2e-3, yc);
+            assert!((d - 0.7e-3).abs() < 1e-15, "{yc}: {d}");
+        }
+        // The seed throat: from (L/2, ±0.1 mm) the wall is H0 − 0.1 mm away.
+        for yc in [0.1e-3, -0.1e-3] {
+            let (d, x) = distance_to_wall(&seed(), 2.25e-3, yc);
+            assert!((d - 0.115e-3).abs() < 1e-15, "{d}");
+            assert!((x - 2.25e-3).abs() < 1e-9);
+        }
     }
 
     #[test]
     fn minimum_is_below_every_dense_sample_and_on_the_wall() {
         let c = seed();
         for &xc in &[0.1e-3, 0.75e-3, 1.5e-3, 3.9e-3] {
-            let (d, x) = distance_to_wall(&c, xc);
+            let (d, x) = distance_to_wall(&c, xc, 0.0);
             let dd = ((x - xc).powi(2) + c.height(x).powi(2)).sqrt();
             assert!((d - dd).abs() < 1e-18);
             for k in 0..=100_000 {

@@ -3,11 +3,12 @@
 //!
 //! `"half"` and `"full"` are used as written. `"auto"` picks the half channel
 //! `0 ≤ y ≤ H(x)` (symmetry plane `y = 0`, Eq. 14) only when the scene is symmetric about the
-//! axis — the wall is (one profile `H(x)` gives both walls `y = ±H(x)`) and every capsule's
-//! centre is on the axis (`centre_y = 0`; another `centre_y` is refused until the closed ring
-//! of the full channel exists) — and the full channel otherwise. The half domain then gives the same ΔP(t) and
-//! positions as the full one (tests/full_channel) for about half the cost (docs/BENCHMARKS.md).
-//! Today every scene is symmetric, so `"auto"` is always half.
+//! axis — the wall is (one profile `H(x)` gives both walls `y = ±H(x)`: always, today) and
+//! every capsule's centre is on the axis (`centre_y = 0`) — and the full channel
+//! `−H(x) ≤ y ≤ H(x)` otherwise, where each capsule is a closed ring
+//! (`capsule_membrane::FullRing`). The half domain gives the same ΔP(t) and positions as the
+//! full one on a symmetric scene (rust-app/tests/full_ring.rs, to 1e-8) for about half the
+//! cost (docs/SCENES.md "An off-axis capsule").
 
 use super::Case;
 use crate::channel::Domain;
@@ -18,6 +19,27 @@ impl Case {
         let set = self.channel.domain;
         if set != Domain::Auto {
             return (set, "as set in the case file".to_string());
+        }
+        let name = |k: usize| match self.capsules.len() {
+            1 => "capsule".to_string(),
+            _ => super::capsules::prefix(k),
+        };
+        if let Some((k, c)) = self
+            .capsules
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.centre_y != 0.0)
+        {
+            return (
+                Domain::Full,
+                format!(
+                    "auto: {} is off the axis (centre_y = {} m): the scene is not \
+                     mirror-symmetric about y = 0, so the full channel −H(x) ≤ y ≤ H(x) with \
+                     closed membrane rings",
+                    name(k),
+                    super::display::show(c.centre_y)
+                ),
+            );
         }
         let capsules = match self.capsules.len() {
             0 => "there is no capsule".to_string(),

@@ -209,7 +209,7 @@ impl<'a> Resolved<'a> {
                     ));
                 }
             }
-            let (distance, _) = distance_to_wall(&case.channel, c.centre_x);
+            let (distance, _) = distance_to_wall(&case.channel, c.centre_x, c.centre_y);
             capsule_derived.push(CapsuleDerived {
                 small_strain_line_stiffness_n_per_m: c.small_strain_line_stiffness(),
                 tangent_line_stiffness_n_per_m: c.tangent_line_stiffness(),

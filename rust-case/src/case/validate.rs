@@ -129,7 +129,6 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     let fluid = fluid(&c, &raw.fluid)?;
     let flow = flow(&c, &raw.flow, &channel, &fluid)?;
     let capsules = super::capsules::capsules(&c, raw.capsule.as_ref(), &channel, &fluid, &flow)?;
-    channel::domain_with_capsule(&c, channel.domain, !capsules.is_empty())?;
 
     let dt = c.positive("time.dt", raw.time.dt, "a time step in s")?;
     let end = c.positive("time.end", raw.time.end, "an end time in s")?;
@@ -282,12 +281,20 @@ pub(super) fn capsule(
         " (the default, ℓ/6: a sixth of the first period of the wall)"
     };
     let centre_y = f.centre_y.unwrap_or(0.0);
-    if centre_y != 0.0 {
+    if !centre_y.is_finite() {
         return Err(c.invalid(
             &k("centre_y"),
             show(centre_y),
-            "0: a capsule on the axis (a half ring in the half domain); a capsule off the axis \
-             needs the full channel (a closed ring, both walls), which is not built yet",
+            "a finite position across the axis in m",
+        ));
+    }
+    if centre_y != 0.0 && channel.domain == Domain::Half {
+        return Err(c.invalid(
+            &k("centre_y"),
+            show(centre_y),
+            "0 with `channel.domain = \"half\"`: the half channel 0 ≤ y ≤ H(x) holds a \
+             capsule on the axis only (a half ring, mirror-symmetric about y = 0); a capsule \
+             off the axis needs the full channel (`channel.domain = \"full\"` or \"auto\")",
         ));
     }
     let key = &k("centre_x");
@@ -312,15 +319,37 @@ pub(super) fn capsule(
             ),
         ));
     }
-    let (distance, at_x) = distance_to_wall(channel, centre_x);
-    if distance <= radius {
+    // Off the axis, first the vertical reach (on it, the distance below says it all, naming
+    // `centre_x` as before the full channel).
+    let h_centre = channel.height(centre_x);
+    if centre_y != 0.0 && centre_y.abs() + radius >= h_centre {
         return Err(c.invalid(
-            key,
-            format!("{}{centre_note}", show(centre_x)),
+            &k("centre_y"),
+            show(centre_y),
             format!(
-                "a capsule clear of the wall at t = 0: the distance from its centre to the \
-                 wall y = H(x) is {} m (nearest at x = {} m), not more than its radius \
-                 a = {} m",
+                "a capsule inside the channel at t = 0: |centre_y| + a < H(centre_x) = {} m \
+                 (a = {} m; the walls are y = ±H(x))",
+                approx(h_centre),
+                approx(radius)
+            ),
+        ));
+    }
+    let (distance, at_x) = distance_to_wall(channel, centre_x, centre_y);
+    if distance <= radius {
+        let key_y = k("centre_y");
+        return Err(c.invalid(
+            if centre_y == 0.0 { key } else { &key_y },
+            if centre_y == 0.0 {
+                format!("{}{centre_note}", show(centre_x))
+            } else {
+                show(centre_y)
+            },
+            format!(
+                "a capsule clear of the wall at t = 0: the distance from its centre \
+                 ({}, {}) m to the nearer wall y = ±H(x) is {} m (nearest at x = {} m), not \
+                 more than its radius a = {} m",
+                approx(centre_x),
+                approx(centre_y),
                 approx(distance),
                 approx(at_x),
                 approx(radius)

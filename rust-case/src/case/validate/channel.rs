@@ -6,9 +6,9 @@
 //!   `x, H` (m), the path relative to the case file; `hs` and `h0` are then the table's
 //!   `H(0)` and `min H` and must not be given, `length` defaults to the last `x`;
 //! - `domain = "auto" | "half" | "full"` (default `"auto"`, resolved by
-//!   `Case::resolved_domain`); `"full"` with a `[capsule]` is refused for now: the membrane
-//!   of the full channel is a closed ring, which is not built yet (the half channel's is the
-//!   upper half with both ends on the symmetry plane).
+//!   `Case::resolved_domain`): the full channel's capsules are closed rings, the half
+//!   channel's half rings on the axis (a capsule off the axis in `"half"` is refused by
+//!   `validate::capsule`, key `capsule.centre_y`).
 
 use super::{approx, show, CaseError, CaseErrorKind, Checked, Checker};
 use crate::case::file::{ChannelFile, WallProfile};
@@ -44,20 +44,6 @@ pub(super) fn channel(c: &Checker, ch: &ChannelFile) -> Checked<Channel> {
         cosine_channel(c, ch)
     }?;
     Ok(channel.with_domain(ch.domain.unwrap_or(Domain::Auto)))
-}
-
-/// Refuse `channel.domain = "full"` with a capsule (module doc).
-pub(super) fn domain_with_capsule(c: &Checker, domain: Domain, capsule: bool) -> Checked<()> {
-    if domain == Domain::Full && capsule {
-        return Err(c.invalid(
-            "channel.domain",
-            "\"full\"".into(),
-            "\"auto\" or \"half\" with a [capsule]: a capsule in the full channel needs the \
-             closed membrane ring (both halves of the membrane), which is not built yet; the \
-             full channel runs single-phase cases (no [capsule]) only",
-        ));
-    }
-    Ok(())
 }
 
 fn cosine_channel(c: &Checker, ch: &ChannelFile) -> Checked<Channel> {
