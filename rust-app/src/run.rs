@@ -6,7 +6,8 @@
 //! 1. the steady single-phase inlet pressure `ΔP_single` (for the blocking factor);
 //! 2. from rest, the start-up probe (`run::startup`) that fixes the time after which the
 //!    peak is searched;
-//! 3. `fluid.initialise()`, the pre-inflated capsule of the case (`Membrane::from_capsule`),
+//! 3. `fluid.initialise()`, the pre-inflated capsules of the case (`MembraneSet::from_case`:
+//!    half rings in the half channel, closed rings in the full one),
 //!    and the time loop to `time.end`: each step is one [`Coupler::advance`] (strong
 //!    coupling, docs/PHYSICS.md §8), then the optional area correction, then the outputs.
 //!
@@ -230,6 +231,7 @@ struct LoopState {
 /// The row of a state; the global columns are of all the capsules together (with one, its
 /// own: the same numbers as before there were several).
 fn series_row(
+    case: &Case,
     membrane: &MembraneSet,
     x: &[Vector2<f64>],
     (step, t, dt, p): (usize, f64, f64, f64),
@@ -253,6 +255,7 @@ fn series_row(
         residual,
         step_wall,
         capsules: rows,
+        per_capsule: capsules::per_capsule_columns(case),
     }
 }
 
@@ -302,10 +305,10 @@ fn start_fresh(
         .map_err(fluid_error("initialising the fluid"))?;
 
     let (membrane, x) = MembraneSet::from_case(case);
-    let first = series_row(&membrane, &x, (0, 0.0, 0.0, 0.0), 0, 0.0, 0.0);
+    let first = series_row(case, &membrane, &x, (0, 0.0, 0.0, 0.0), 0, 0.0, 0.0);
     let area0 = first.area;
     summary.capsules = capsules::CapsuleSummary::initial(&first.capsules);
-    let header = if case.capsules.len() > 1 {
+    let header = if capsules::per_capsule_columns(case) {
         format!(
             "{TIMESERIES_HEADER}{}",
             capsules::header(case.capsules.len())
@@ -319,7 +322,7 @@ fn start_fresh(
         InitialFlow::Rest => 0.0,
         InitialFlow::Steady => single,
     };
-    series.row(&series_row(&membrane, &x, (0, 0.0, 0.0, p0), 0, 0.0, 0.0).csv())?;
+    series.row(&series_row(case, &membrane, &x, (0, 0.0, 0.0, p0), 0, 0.0, 0.0).csv())?;
     output::write_snapshot(&out_dir.join("membrane"), 0, 0.0, &membrane, &x)?;
     if case.output.fields_every > 0 || case.output.fields_at.first() == Some(&0.0) {
         fluid
@@ -487,6 +490,7 @@ fn time_loop(
         let p = report.outcome.inlet_pressure;
         let (iterations, residual) = (report.outcome.iterations, report.outcome.residual);
         let r = series_row(
+            case,
             &membrane,
             &x,
             (step, t, report.dt, p),
@@ -501,9 +505,10 @@ fn time_loop(
         previous_short = short;
         summary.area_drift.record(r.area, area0);
         let curvature = membrane
-            .split(&x)
-            .into_iter()
-            .map(capsule_membrane::max_curvature)
+            .rings
+            .iter()
+            .zip(membrane.split(&x))
+            .map(|(ring, xr)| ring.max_curvature(xr))
             .fold(0.0, f64::max);
         summary.record_curvature(t, curvature);
         let counted = summary.startup_excluded_until_s.is_some_and(|t0| t >= t0);

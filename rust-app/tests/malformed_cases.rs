@@ -228,8 +228,8 @@ fn malformed_capsule_trains_and_contacts_exit_2_naming_the_key() {
     let second = "centre_x = 1.43e-3";
     let cases: Vec<(&str, String, &str)> = vec![
         (
-            "off the axis",
-            variant(&base, second, "centre_x = 1.43e-3\ncentre_y = 1e-4"),
+            "off the axis, through the wall",
+            variant(&base, second, "centre_x = 1.43e-3\ncentre_y = 0.25e-3"),
             "capsule[2].centre_y",
         ),
         (

@@ -1,10 +1,12 @@
 //! The capsules of a run: the global `timeseries.csv` columns of all of them together
 //! ([`Totals`]), each capsule's area correction and the crossing check after a step
 //! ([`after_step`]), and the per-capsule outputs: the columns each capsule adds to
-//! `timeseries.csv` (centroid, front, rear, area, perimeter, largest tension) and its entry
-//! in `summary.json` `capsules` (the same at the last step, its area drift, its largest
-//! tension, and the peak of the inlet pressure `ΔP` during each of its passages through each
-//! throat).
+//! `timeseries.csv` (centroid x and y, front, rear, area, perimeter, largest tension; written
+//! with several capsules or in the full channel, [`per_capsule_columns`]) and its entry in
+//! `summary.json` `capsules` (the same at the last step, its area drift, its largest tension,
+//! and the peak of the inlet pressure `ΔP` during each of its passages through each throat).
+//! Each ring measures the whole capsule ([`capsule_membrane::Ring`]: the half ring with its
+//! mirror image, centroid on the axis; the closed ring of the full channel as it is).
 //!
 //! **Passages.** The throats are the local minima of the wall height `H(x)` (Eq. 1: one, at
 //! `x = L/2`; a straight channel, β = 1, has none). A capsule is *passing* a throat `x_t`
@@ -15,9 +17,8 @@
 use super::summary::{AreaDrift, Summary};
 use super::RunError;
 use capsule_case::case::Case;
-use capsule_membrane::{
-    centroid, enclosed_area, front_x, max_tension, perimeter, rear_x, try_correct_area, MembraneSet,
-};
+use capsule_case::channel::Domain;
+use capsule_membrane::{front_x, rear_x, MembraneSet};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -25,6 +26,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CapsuleRow {
     pub centroid_x: f64,
+    /// 0 on the half ring (its centroid is on the axis).
+    pub centroid_y: f64,
     pub front_x: f64,
     pub rear_x: f64,
     pub area: f64,
@@ -37,15 +40,26 @@ pub fn measure(set: &MembraneSet, x: &[Vector2<f64>]) -> Vec<CapsuleRow> {
     set.rings
         .iter()
         .zip(set.split(x))
-        .map(|(m, xr)| CapsuleRow {
-            centroid_x: centroid(xr).x,
-            front_x: front_x(xr),
-            rear_x: rear_x(xr),
-            area: enclosed_area(xr),
-            perimeter: perimeter(xr),
-            max_tension: max_tension(m, xr),
+        .map(|(m, xr)| {
+            let c = m.centroid(xr);
+            CapsuleRow {
+                centroid_x: c.x,
+                centroid_y: c.y,
+                front_x: front_x(xr),
+                rear_x: rear_x(xr),
+                area: m.area(xr),
+                perimeter: m.perimeter(xr),
+                max_tension: m.max_tension(xr),
+            }
         })
         .collect()
+}
+
+/// Whether `timeseries.csv` carries the per-capsule columns: with several capsules, and in
+/// the full channel (the centroid's `y`); one capsule in the half channel keeps the global
+/// columns only, as before there were several.
+pub fn per_capsule_columns(case: &Case) -> bool {
+    case.capsules.len() > 1 || case.resolved_domain().0 == Domain::Full
 }
 
 /// The global `timeseries.csv` columns: all the capsules together (with one, its own
@@ -87,9 +101,11 @@ pub fn after_step(
     step: usize,
     t: f64,
 ) -> Result<(), RunError> {
-    for ((c, range), s) in case.capsules.iter().zip(membrane.ranges()).zip(summaries) {
+    let rings = membrane.rings.iter().zip(membrane.ranges());
+    for ((c, (ring, range)), s) in case.capsules.iter().zip(rings).zip(summaries) {
         if c.area_correction {
-            let corrected = try_correct_area(&x[range.clone()], s.initial_area_m2)
+            let corrected = ring
+                .try_correct_area(&x[range.clone()], s.initial_area_m2)
                 .map_err(|source| RunError::Membrane { step, t, source })?;
             x[range].copy_from_slice(&corrected);
         }
@@ -136,8 +152,8 @@ pub fn header(count: usize) -> String {
     (1..=count)
         .map(|k| {
             format!(
-                ",c{k}_centroid_x_m,c{k}_front_x_m,c{k}_rear_x_m,c{k}_area_m2,c{k}_perimeter_m,\
-                 c{k}_max_tension_pa"
+                ",c{k}_centroid_x_m,c{k}_centroid_y_m,c{k}_front_x_m,c{k}_rear_x_m,c{k}_area_m2,\
+                 c{k}_perimeter_m,c{k}_max_tension_pa"
             )
         })
         .collect()
@@ -148,8 +164,8 @@ pub fn csv(rows: &[CapsuleRow]) -> String {
     rows.iter()
         .map(|r| {
             format!(
-                ",{:e},{:e},{:e},{:e},{:e},{:e}",
-                r.centroid_x, r.front_x, r.rear_x, r.area, r.perimeter, r.max_tension
+                ",{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+                r.centroid_x, r.centroid_y, r.front_x, r.rear_x, r.area, r.perimeter, r.max_tension
             )
         })
         .collect()
@@ -179,6 +195,9 @@ pub struct CapsuleSummary {
     pub initial_area_m2: f64,
     /// At the last accepted step (m, m², m).
     pub centroid_x_m: f64,
+    /// 0 in the half channel (absent from summaries written before the full channel's rings).
+    #[serde(default)]
+    pub centroid_y_m: f64,
     pub front_x_m: f64,
     pub rear_x_m: f64,
     pub area_m2: f64,
@@ -199,6 +218,7 @@ impl CapsuleSummary {
                 capsule: k + 1,
                 initial_area_m2: r.area,
                 centroid_x_m: r.centroid_x,
+                centroid_y_m: r.centroid_y,
                 front_x_m: r.front_x,
                 rear_x_m: r.rear_x,
                 area_m2: r.area,
@@ -214,6 +234,7 @@ impl CapsuleSummary {
     /// `t` is past the start-up exclusion.
     pub fn record(&mut self, r: &CapsuleRow, throats: &[f64], t: f64, p: f64, counted: bool) {
         self.centroid_x_m = r.centroid_x;
+        self.centroid_y_m = r.centroid_y;
         self.front_x_m = r.front_x;
         self.rear_x_m = r.rear_x;
         self.area_m2 = r.area;
@@ -264,6 +285,7 @@ mod tests {
     fn a_passage_opens_when_the_throat_is_inside_and_closes_after_with_its_peak() {
         let row = |rear: f64, front: f64| CapsuleRow {
             centroid_x: 0.5 * (rear + front),
+            centroid_y: 0.0,
             front_x: front,
             rear_x: rear,
             area: 1.0,

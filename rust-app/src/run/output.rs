@@ -71,7 +71,8 @@ impl CsvWriter {
 /// One row of `timeseries.csv`.
 /// The global columns are of all the capsules together (areas and perimeters summed, the
 /// foremost front, the rearmost rear, the largest tension): with one capsule, its own. With
-/// several, each adds its columns ([`super::capsules::header`]) after `step_wall_s`.
+/// several, or in the full channel (where the centroid's `y` is an answer), each capsule adds
+/// its columns ([`super::capsules::header`]) after `step_wall_s`.
 #[derive(Clone, Debug)]
 pub struct TimeseriesRow {
     pub step: usize,
@@ -88,8 +89,9 @@ pub struct TimeseriesRow {
     /// Wall time of the step's coupled solve (every attempt), s: not reproducible, so the
     /// comparisons of runs (restart, replay, cross-check) leave it out.
     pub step_wall: f64,
-    /// Per capsule, written only when there are several.
+    /// Per capsule, written only when `per_capsule` ([`super::capsules::per_capsule_columns`]).
     pub capsules: Vec<super::capsules::CapsuleRow>,
+    pub per_capsule: bool,
 }
 
 impl TimeseriesRow {
@@ -108,7 +110,7 @@ impl TimeseriesRow {
             self.coupling_iterations,
             self.residual,
             self.step_wall
-        ) + &if self.capsules.len() > 1 {
+        ) + &if self.per_capsule {
             super::capsules::csv(&self.capsules)
         } else {
             String::new()
@@ -132,6 +134,7 @@ pub fn write_snapshot(
         .flat_map(|(m, xr)| m.nodal_tensions(xr))
         .collect();
     let several = membranes.rings.len() > 1;
+    let closed = membranes.kind() == capsule_membrane::RingKind::Closed;
     let ring_of: Vec<usize> = membranes
         .ranges()
         .into_iter()
@@ -169,11 +172,21 @@ pub fn write_snapshot(
         vtk.push_str(&format!("{:e} {:e} 0\n", p.x, p.y));
     }
     let ranges = membranes.ranges();
-    vtk.push_str(&format!("LINES {} {}\n", ranges.len(), n + ranges.len()));
+    // A closed ring's polyline ends at its first node again.
+    let extra = if closed { ranges.len() } else { 0 };
+    vtk.push_str(&format!(
+        "LINES {} {}\n",
+        ranges.len(),
+        n + ranges.len() + extra
+    ));
     for r in ranges {
-        vtk.push_str(&r.len().to_string());
+        vtk.push_str(&(r.len() + usize::from(closed)).to_string());
+        let first = r.start;
         for k in r {
             vtk.push_str(&format!(" {k}"));
+        }
+        if closed {
+            vtk.push_str(&format!(" {first}"));
         }
         vtk.push('\n');
     }

@@ -94,6 +94,13 @@ pub struct Summary {
     /// and the peak of each passage through each throat.
     #[serde(default)]
     pub capsules: Vec<super::capsules::CapsuleSummary>,
+    /// The domain the fluid solved (`"half"` or `"full"`, `channel.domain` resolved) and why
+    /// (`Case::resolved_domain`): the capsules are half rings in the first, closed rings in
+    /// the second.
+    #[serde(default)]
+    pub domain: String,
+    #[serde(default)]
+    pub domain_reason: String,
     /// The resolved case.
     pub settings: serde_json::Value,
 }
@@ -128,6 +135,11 @@ impl Summary {
             ended_early: None,
             wall_time_s: 0.0,
             capsules: Vec::new(),
+            domain: match case.resolved_domain().0 {
+                capsule_case::channel::Domain::Full => "full".into(),
+                _ => "half".into(),
+            },
+            domain_reason: case.resolved_domain().1,
             settings: serde_json::to_value(case).unwrap_or(serde_json::Value::Null),
         }
     }
