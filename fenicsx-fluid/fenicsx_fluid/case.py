@@ -144,7 +144,8 @@ class Capsule:
     line_stiffness: float
     points: int
     centre_x: float
-    #: 0: on the axis (a half ring in the half domain), the only value schema 3 has.
+    #: 0: on the axis (a half ring in the half domain); another value in the full channel,
+    #: where the capsule is a closed ring of ``2(points − 1)`` nodes.
     centre_y: float
     area_correction: bool
     #: The membrane's tension law (``hookean``, ``neo-hookean``, ``skalak``), Skalak's ``C``
@@ -239,7 +240,8 @@ class Case:
     mesh: Mesh
     fluid: Fluid
     flow: Flow
-    #: The capsules (each a half ring on the axis), in the case file's order; empty for a
+    #: The capsules (each a half ring on the axis in the half channel, a closed ring of
+    #: ``2(points − 1)`` nodes in the full one), in the case file's order; empty for a
     #: single-phase case. The fluid sees only their points, concatenated.
     capsules: tuple
     contact: Optional[Contact]
@@ -253,7 +255,10 @@ class Case:
 
     @property
     def points(self) -> int:
-        """The membrane points of all the capsules (what every step sends)."""
+        """The membrane points of all the capsules (what every step sends): ``points`` per
+        half ring, ``2(points − 1)`` per closed ring of the full channel."""
+        if self.domain == "full":
+            return sum(2 * (c.points - 1) for c in self.capsules)
         return sum(c.points for c in self.capsules)
 
     @property

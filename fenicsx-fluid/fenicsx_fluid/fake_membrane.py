@@ -14,7 +14,10 @@ finally shutdown. Prints one JSON object (the replies' numbers) on stdout; exit 
 ``error`` reply or a timeout.
 
 Forces (Eq. 18 with a uniform tension, docs/PHYSICS.md §3): a ring of line tension ``T0·h`` pulls node
-j inward with ``2 T0 h sin(Δθ/2)``, the end nodes on the symmetry plane carry half.
+j inward with ``2 T0 h sin(Δθ/2)``, the end nodes on the symmetry plane carry half. In the full
+channel (``derived.domain = "full"``) each capsule is the closed ring the Rust side sends: the
+half ring's ``N`` nodes and the mirror images of its ``N − 2`` interior ones (``2(N − 1)``
+nodes, the same spacing), moved to ``centre_y``, every node carrying the full pull.
 """
 
 import argparse
@@ -37,14 +40,32 @@ def half_ring(centre, radius, line_tension, n):
     return np.c_[centre, 0.0] + radius * normal, -magnitude[:, None] * normal
 
 
+def closed_ring(centre, radius, line_tension, n):
+    """Positions (m) and pre-stress forces (N/m) of the closed ring of a capsule of ``n``
+    half-ring points centred at ``centre = (x, y)``: ``2(n − 1)`` nodes counter-clockwise
+    from the front, the half ring's then their mirror images (``capsule_membrane::FullRing``,
+    "Points"), every node pulled inward with ``2 T0 h sin(Δθ/2)``."""
+    x, f = half_ring(centre[0], radius, line_tension, n)
+    x[[0, -1], 1] = 0.0
+    f[[0, -1]] *= 2.0
+    x = np.vstack([x, x[-2:0:-1] * [1.0, -1.0]])
+    f = np.vstack([f, f[-2:0:-1] * [1.0, -1.0]])
+    return x + [0.0, centre[1]], f
+
+
 def capsule_points(case, n=None):
-    """Positions (m) and pre-stress forces (N/m) of the half membranes at rest: every capsule
-    of the case (``n`` points each if given), concatenated in the case's order as the Rust
-    side sends them; a default ring for a single-phase case."""
+    """Positions (m) and pre-stress forces (N/m) of the membranes at rest: every capsule of
+    the case (``n`` half-ring points each if given), concatenated in the case's order as the
+    Rust side sends them — half rings in the half channel, closed rings in the full one; a
+    default ring for a single-phase case."""
     if not case.capsules:
         return half_ring(case.channel.length / 6, 0.35e-3, 6.65e-6, n or 40)
-    rings = [half_ring(c.centre_x, c.radius, c.pre_stress * c.thickness, n or c.points)
-             for c in case.capsules]
+    if case.domain == "full":
+        rings = [closed_ring((c.centre_x, c.centre_y), c.radius, c.pre_stress * c.thickness,
+                             n or c.points) for c in case.capsules]
+    else:
+        rings = [half_ring(c.centre_x, c.radius, c.pre_stress * c.thickness, n or c.points)
+                 for c in case.capsules]
     return np.vstack([x for x, _ in rings]), np.vstack([f for _, f in rings])
 
 
