@@ -345,3 +345,29 @@ def test_cross_check_of_the_full_channel_ci_case(capsule_bin, private_tmp, tmp_p
         full, half = results["single_phase_full", which], results["single_phase_coarse", which]
         assert abs(full / half - 1) < 1e-10, (which, full, half)
     assert_no_orphans(private_tmp)
+
+
+def test_cross_check_of_the_capsule_in_the_full_channel_ci_case(capsule_bin, private_tmp,
+                                                                 tmp_path):
+    """cases/ci/capsule_full.toml: a capsule 0.3·Hs off the axis, so "auto" takes the full
+    channel and the capsule is a closed ring of 2(60 − 1) = 118 nodes (both walls, no symmetry
+    plane). Both fluids take the ring's points above and below the axis and agree on the run
+    to 1e-8 (measured: ΔP(t) 4.9e-13, positions 1.6e-15); the runs carry the centroid's y."""
+    import csv
+
+    case = REPO / "cases" / "ci" / "capsule_full.toml"
+    out = tmp_path / "cc"
+    report, got = passed_cross_check(capsule_bin, private_tmp, case, out)
+    assert report["passed"]
+    for q in ("single-phase ΔP", "ΔP(t)", "peak ΔP", "area", "membrane positions"):
+        assert got[q] <= 1e-8, (q, got)
+    for which in ("rust", "fenicsx"):
+        summary = read_summary(out / which)
+        assert summary["complete"] and summary["domain"] == "full", summary["domain_reason"]
+        assert "off the axis" in summary["domain_reason"]
+        rows = list(csv.DictReader(open(out / which / "timeseries.csv")))
+        y = [float(r["c1_centroid_y_m"]) for r in rows]
+        assert abs(y[0] - 0.15e-3) < 1e-15 and all(0.14e-3 < v < 0.16e-3 for v in y), y
+        points = (out / which / "membrane" / "membrane_000030.csv").read_text().splitlines()
+        assert len(points) == 1 + 118
+    assert_no_orphans(private_tmp)
