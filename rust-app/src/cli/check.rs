@@ -325,10 +325,19 @@ impl AsTable for Resolved<'_> {
             t.text(
                 "points",
                 &c.points.to_string(),
-                &format!(
-                    "on the half membrane, {} µm apart",
-                    significant(cd.point_spacing_m * 1e6, 4)
-                ),
+                &if case.resolved_domain().0 == capsule_case::channel::Domain::Full {
+                    format!(
+                        "on the half membrane, {} µm apart: the closed ring of the full channel \
+                         has {} nodes at that spacing",
+                        significant(cd.point_spacing_m * 1e6, 4),
+                        2 * (c.points - 1)
+                    )
+                } else {
+                    format!(
+                        "on the half membrane, {} µm apart",
+                        significant(cd.point_spacing_m * 1e6, 4)
+                    )
+                },
             );
             t.row(
                 "x_c",

@@ -21,7 +21,7 @@ impl Case {
             return (set, "as set in the case file".to_string());
         }
         let name = |k: usize| match self.capsules.len() {
-            1 => "capsule".to_string(),
+            1 => "the capsule".to_string(),
             _ => super::capsules::prefix(k),
         };
         if let Some((k, c)) = self
