@@ -130,6 +130,29 @@ fn a_restart_with_imvj_bdf2_kinematics_and_the_stream_function_reproduces_the_ru
 }
 
 #[test]
+fn a_restart_of_a_closed_ring_off_the_axis_in_the_full_channel_reproduces_the_run() {
+    // The closed ring's 2(80 − 1) rest lengths and positions in the checkpoint, the
+    // per-capsule columns with the centroid's y.
+    let (full, part) = full_and_restarted(
+        "closed",
+        &[
+            (
+                "radius_ratio = 1.63            # ā, a = 0.35045 mm",
+                "radius_ratio = 1.0",
+            ),
+            (
+                "centre_x = 0.75e-3             # m, L/6",
+                "centre_x = 0.75e-3\ncentre_y = -0.1e-3",
+            ),
+        ],
+    );
+    assert_same_run(&full, &part);
+    assert_eq!(summary(&part)["domain"], "full");
+    let header = std::fs::read_to_string(part.join("timeseries.csv")).unwrap();
+    assert!(header.lines().next().unwrap().contains("c1_centroid_y_m"));
+}
+
+#[test]
 fn without_the_reused_secant_pairs_the_restart_would_differ() {
     // Negative control: the comparison above sees the accelerator's memory. Drop the stored
     // IQN-ILS pairs from the checkpoint and the coupling iterations after step 15 change.
