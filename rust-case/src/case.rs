@@ -355,7 +355,8 @@ pub struct Output {
 }
 
 /// A validated case. A case without a capsule is a single-phase run; with several, each is
-/// its own membrane (a half ring on the axis), kept apart by the contact model.
+/// its own membrane (a half ring on the axis in the half channel, a closed ring anywhere in the
+/// full one), kept apart by the contact model.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Case {
     pub name: String,

@@ -3,9 +3,9 @@
 //! k from 1), then together: two capsules whose initial circles overlap or touch are refused
 //! (each circle must also clear the wall, the inlet and the outlet, as for one capsule).
 //!
-//! Every capsule is on the axis (`centre_y = 0`), a half ring in the half domain; the check
-//! of two circles is written for any centres so that it holds for closed rings off the axis
-//! once the full channel exists.
+//! A capsule on the axis (`centre_y = 0`) is a half ring in the half domain; off the axis, a
+//! closed ring in the full one (`validate::capsule` refuses it in `"half"`); the check of two
+//! circles holds for any centres.
 
 use super::display::approx;
 use super::file::CapsuleTables;
