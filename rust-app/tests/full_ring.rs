@@ -9,7 +9,9 @@
 //! - (c) a capsule off the axis is refused in the half channel and through either wall (exit
 //!   2, key named), taken by `"auto"` into the full channel with the reason said, and runs:
 //!   its centroid starts at `centre_y`, the per-capsule columns carry it, the VTK polyline is
-//!   closed.
+//!   closed;
+//! - (d) the off-axis scene's capsule below the axis runs as the one above mirrored (ΔP to
+//!   1e-10, centroid y opposite), and both drift towards the axis.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -312,4 +314,78 @@ fn an_off_axis_capsule_runs_in_the_full_channel_with_its_centroid_off_the_axis()
         &vtk[..300.min(vtk.len())]
     );
     assert!(vtk.contains(" 157 0\n"));
+}
+
+/// `cases/scenes/off_axis.toml` to `end`, the capsule at `centre_y`, written to `dir`.
+fn off_axis_scene(dir: &Path, name: &str, centre_y: &str, end: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("cases/scenes/off_axis.toml")).unwrap();
+    let text = text
+        .replace(
+            "centre_y = 0.15e-3             # m: 0.3·Hs above the axis",
+            &format!("centre_y = {centre_y}"),
+        )
+        .replace(
+            "end = 2.0                      # s: through the throat (x = 2.25 mm) and on to x ≈ 4.1 mm",
+            &format!("end = {end}"),
+        )
+        .replace("snapshots_every = 50", "snapshots_every = 100");
+    assert!(
+        text.contains(&format!("centre_y = {centre_y}\n"))
+            && text.contains(&format!("end = {end}\n"))
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn an_off_axis_capsule_drifts_to_the_axis_and_its_mirror_image_does_the_mirror_image() {
+    // The off-axis scene's first 0.2 s (the capsule 0.3·Hs above the axis, and below it): the
+    // full mesh is its own mirror image, so the run below is the run above mirrored (ΔP the
+    // same, the centroid's y opposite) — nothing assumes y ≥ 0 — and both centroids move
+    // towards the axis (the scene: −10.6 % of |y| by 0.2 s, docs/SCENES.md).
+    let dir = tmp("mirror");
+    let (up, down) = (
+        off_axis_scene(&dir, "up", "0.15e-3", "0.2"),
+        off_axis_scene(&dir, "down", "-0.15e-3", "0.2"),
+    );
+    let (out_u, out_d) = (dir.join("run_up"), dir.join("run_down"));
+    run(&up, &out_u);
+    run(&down, &out_d);
+    let (su, sd) = (series(&out_u), series(&out_d));
+    assert_eq!(su.1.len(), 201);
+    let (pu, pd) = (
+        column(&su, "inlet_pressure_pa"),
+        column(&sd, "inlet_pressure_pa"),
+    );
+    let (yu, yd) = (
+        column(&su, "c1_centroid_y_m"),
+        column(&sd, "c1_centroid_y_m"),
+    );
+    let a = 1.2 * 0.215e-3;
+    let mut worst = (0.0f64, 0.0f64);
+    for k in 1..pu.len() {
+        worst.0 = worst.0.max(rel(pd[k], pu[k]));
+        worst.1 = worst.1.max((yu[k] + yd[k]).abs() / a);
+    }
+    assert!(worst.0 <= 1e-10, "ΔP below vs above: {:e}", worst.0);
+    assert!(
+        worst.1 <= 1e-10,
+        "centroid y not mirrored: {:e} of the radius",
+        worst.1
+    );
+    // Towards the axis, every 20 steps, and by more than 5 % of the offset by 0.2 s.
+    for k in (20..yu.len()).step_by(20) {
+        assert!(
+            yu[k] < yu[k - 20],
+            "step {k}: y = {:e} after {:e}",
+            yu[k],
+            yu[k - 20]
+        );
+    }
+    assert!(yu[200] < 0.95 * yu[0], "|y| {:e} → {:e}", yu[0], yu[200]);
+    eprintln!(
+        "mirror: ΔP {:.1e}, y {:.1e} a; |y| {:.4e} → {:.4e} m",
+        worst.0, worst.1, yu[0], yu[200]
+    );
 }
