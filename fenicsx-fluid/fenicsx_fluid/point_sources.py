@@ -18,10 +18,14 @@ stable.
 Location is exact on the structured mesh (docs/ARCHITECTURE.md "The mesh"): the column ``i``
 from the vertical cell edges ``x_i``, the chord height ``Hc(x)`` of that column (the wall is a
 chain of straight chords: bilinear geometry), the row ``j = ⌊y·ny/Hc⌋``. The original cell index
-``c = j·nx + i`` gives the dolfinx cell on the rank owning it; the reference coordinates in
-dolfinx's own vertex order come from a vectorised Newton inversion of the bilinear map of that
-cell (converges in 2–3 iterations: ``x`` is affine in one reference direction). In parallel
-each point is handled by the one rank owning its cell; sampled values are summed over ranks.
+``c = j·nx + i`` gives the dolfinx cell on the rank owning it. The structured coordinates
+``(ξ, η)`` are already the reference coordinates of the bilinear cell (its two vertical edges
+make ``x`` affine in ``ξ``, and for a given ``ξ`` ``y`` is affine in ``η``), up to the order in
+which dolfinx lists the cell's vertices: each owned cell keeps the symmetry of the square that
+takes ``(ξ, η)`` to dolfinx's reference coordinates, found once from the geometry's input node
+numbers (:class:`ReferenceMap`). No Newton iteration and no search per trial; :func:`pull_back`
+(Newton on the bilinear map) is kept as the independent check of the tests. In parallel each
+point is handled by the one rank owning its cell; sampled values are summed over ranks.
 """
 
 from __future__ import annotations
@@ -98,6 +102,46 @@ def pull_back(cell_coords: np.ndarray, points: np.ndarray, guess=None, iteration
     return X
 
 
+class ReferenceMap:
+    """For each owned dolfinx cell, the affine map ``X = Q (s − o)`` from the structured
+    coordinates ``s = (ξ, η)`` of :func:`locate_structured` to dolfinx's reference coordinates
+    ``X``: ``o`` the structured corner of dolfinx's vertex 0, the rows of ``Q`` the structured
+    directions of its vertices 1 and 2 (a symmetry of the square). Built once from the geometry's
+    input node numbers ``n = j·(nx+1) + i`` (docs/ARCHITECTURE.md "The mesh"); a cell whose
+    vertices are not the four corners of its structured cell raises ``ValueError``."""
+
+    def __init__(self, cm: ChannelMesh):
+        msh = cm.msh
+        n_owned = int(np.count_nonzero(cm.local_cell >= 0))
+        original = np.empty(n_owned, dtype=np.int64)
+        mine = np.flatnonzero(cm.local_cell >= 0)
+        original[cm.local_cell[mine]] = mine
+        ci, cj = original % cm.nx, original // cm.nx
+        nodes = np.asarray(msh.geometry.input_global_indices, dtype=np.int64)
+        geom = msh.geometry.dofmap.array.reshape(-1, 4)[:n_owned]
+        n = nodes[geom]  # (cells, 4) input node numbers in dolfinx's vertex order
+        corner = np.stack([n % (cm.nx + 1) - ci[:, None], n // (cm.nx + 1) - cj[:, None]], axis=2)
+        o, e1, e2 = corner[:, 0], corner[:, 1] - corner[:, 0], corner[:, 2] - corner[:, 0]
+        square = (np.isin(corner, (0, 1)).all(axis=(1, 2))
+                  & (np.abs(e1).sum(1) == 1) & (np.abs(e2).sum(1) == 1)
+                  & ((e1 * e2).sum(1) == 0)
+                  & (corner[:, 3] == o + e1 + e2).all(1))
+        if not square.all():
+            bad = int(np.flatnonzero(~square)[0])
+            raise ValueError(f"{cm.path}: dolfinx cell {bad} (original {original[bad]}) has "
+                             f"vertices {n[bad].tolist()}, not the corners of its structured cell")
+        self.origin = o.astype(float)
+        self.axes = np.stack([e1, e2], axis=1).astype(float)  # (cells, 2, 2): X = Q (s − o)
+
+    def reference(self, cells: np.ndarray, structured: np.ndarray) -> np.ndarray:
+        """dolfinx reference coordinates (n, 2) of points with structured coordinates
+        ``structured`` (n, 2) in the owned local ``cells``."""
+        d = structured - self.origin[cells]
+        q = self.axes[cells]
+        return np.stack([q[:, 0, 0] * d[:, 0] + q[:, 0, 1] * d[:, 1],
+                         q[:, 1, 0] * d[:, 0] + q[:, 1, 1] * d[:, 1]], axis=1)
+
+
 class PointSources:
     """Spreading ``b_i += F_j·W_i(X_j)`` and sampling ``u(X_j)`` for the velocity of a mixed
     space ``W`` (sub-space 0 a 2-vector Lagrange space). With ``pressure_gradients`` also the
@@ -125,6 +169,7 @@ class PointSources:
         self._dofs_y = vy.dofmap.list.array.reshape(-1, nd)
         self._geom_dofs = msh.geometry.dofmap.array.reshape(-1, 4)
         self._x = msh.geometry.x[:, :2]
+        self._reference_map = ReferenceMap(cm)
         self.count = 0
         self._set_empty()
 
@@ -145,12 +190,11 @@ class PointSources:
         if self.count == 0:
             self._set_empty()
             return
-        original, _ = locate_structured(self.cm, points_mm)
+        original, structured = locate_structured(self.cm, points_mm)
         local = self.cm.local_cell[original]
         self.mine = np.flatnonzero(local >= 0)
         self.cells = local[self.mine]
-        coords = self._x[self._geom_dofs[self.cells]]
-        self.reference = pull_back(coords, points_mm[self.mine])
+        self.reference = self._reference_map.reference(self.cells, structured[self.mine])
         nd = self._dofs_x.shape[1]
         self.phi = (
             self._basix.tabulate(0, self.reference)[0, :, :, 0]
@@ -158,6 +202,7 @@ class PointSources:
             else np.empty((0, nd))  # basix asserts on zero points
         )
         if self._with_pressure and len(self.mine):
+            coords = self._x[self._geom_dofs[self.cells]]
             # ∇ψ = J⁻ᵀ ∇_X ψ with J = ∂x/∂X of the bilinear cell map at the point
             _, dphi = _q1(self.reference)
             J = np.einsum("nkd,nke->nde", coords, dphi)
