@@ -114,6 +114,7 @@ class StreamFunction:
         self.along = SlopeOperator(self.nx + 1, NOT_A_KNOT, NOT_A_KNOT)
         bottom = CLAMPED if domain == "full" else NATURAL
         self.across = SlopeOperator(self.rows + 1, bottom, CLAMPED)
+        self._last_stencil = None  # (points, stencil): a trial samples and spreads at the same ones
 
     def nodal_psi(self, flux):
         flux = np.asarray(flux, dtype=float).reshape(self.nx + 1, self.rows)
@@ -127,6 +128,16 @@ class StreamFunction:
         return psi, d_xi, (self.across @ psi.T).T, (self.across @ d_xi.T).T
 
     def _stencil(self, points):
+        """The stencil at the points, the last one again for the same points (compared
+        exactly)."""
+        last = self._last_stencil
+        if last is not None and np.array_equal(last[0], points):
+            return last[1]
+        stencil = self._new_stencil(points)
+        self._last_stencil = (points.copy(), stencil)
+        return stencil
+
+    def _new_stencil(self, points):
         x, y = points[:, 0], points[:, 1]
         xi = x * self.nx / self.length
         h, dh = self.height(x), self.slope(x)

@@ -55,6 +55,7 @@ class EdgeFluxes:
         n_local *= W.dofmap.index_map_bs
         self.matrix = scipy.sparse.csr_matrix(
             (values.reshape(-1), (rows, dofs.reshape(-1))), shape=(self.shape[0] * ny, n_local))
+        self._transpose = self.matrix.T.tocsr()  # Eᵀ once (``.T`` of a CSR is rebuilt per call)
         self.comm = cm.comm
 
     def fluxes(self, array: np.ndarray) -> np.ndarray:
@@ -66,7 +67,11 @@ class EdgeFluxes:
 
     def spread(self, loads: np.ndarray, array: np.ndarray):
         """``array += Eᵀ loads`` into a local (owned + ghost) array of W."""
-        array += self.matrix.T @ np.asarray(loads, dtype=float).reshape(-1)
+        array += self.transpose_apply(loads)
+
+    def transpose_apply(self, loads: np.ndarray) -> np.ndarray:
+        """``Eᵀ loads``: a new local (owned + ghost) array of W."""
+        return self._transpose @ np.asarray(loads, dtype=float).reshape(-1)
 
 
 class Transfer:
@@ -80,6 +85,7 @@ class Transfer:
             raise ValueError(f"coupling.spreading = {spreading!r}: expected adjoint or basis")
         self.sampling, self.spreading = sampling, spreading
         self.edges = self.stream = None
+        self._last_load = None  # (x_mm, forces, Eᵀ Sᵀ F) of the last stream_load
         if sampling == "stream-function":
             self.edges = EdgeFluxes(cm, W)
             self.stream = StreamFunction(cm.nx, cm.ny, cm.column_x[-1], self.edges.edge_heights,
@@ -93,9 +99,24 @@ class Transfer:
     def spread(self, points: PointSources, x_mm, forces, array):
         """``array += Wᵀ F`` for the forces at the points (located in ``points``)."""
         if self.stream is not None and self.spreading == "adjoint":
-            self.edges.spread(self.stream.spread(x_mm, forces), array)
+            array += self.stream_load(x_mm, forces)
         else:
             points.spread(forces, array)
+
+    def stream_load(self, x_mm, forces) -> np.ndarray:
+        """``Eᵀ Sᵀ F`` (a local array of W, not to be modified) of the forces at the points.
+        A trial needs it twice, for its right-hand side and for the pressure gauge's load:
+        the last one is kept and returned again for the same points and forces (compared
+        exactly)."""
+        x_mm = np.asarray(x_mm, dtype=float)
+        forces = np.asarray(forces, dtype=float)
+        last = self._last_load
+        if (last is not None and np.array_equal(last[0], x_mm)
+                and np.array_equal(last[1], forces)):
+            return last[2]
+        load = self.edges.transpose_apply(self.stream.spread(x_mm, forces))
+        self._last_load = (x_mm.copy(), forces.copy(), load)
+        return load
 
     def sample(self, points: PointSources, x_mm, array) -> np.ndarray:
         """``U = S u`` at the points (n, 2) from a local array of W (every rank gets all)."""
@@ -196,9 +217,7 @@ class PressureGauge:
         with d.localForm() as loc:
             loc.set(0.0)
             points.spread(forces, loc.array)
-            minus = np.zeros_like(loc.array)
-            transfer.edges.spread(transfer.stream.spread(x_mm, forces), minus)
-            loc.array[:] -= minus
+            loc.array[:] -= transfer.stream_load(x_mm, forces)
         d.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
         d.pointwiseMult(d, self.weights)
         rhs = self.rhs.duplicate()
