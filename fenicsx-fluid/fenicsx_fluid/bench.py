@@ -65,6 +65,7 @@ def bench(solver: FluidSolver, dt: float, points: int) -> dict:
         from .solver import _set_direct_solver
 
         ksp = PETSc.KSP().create(s.comm)
+        ksp.setOptionsPrefix("bench_factorise_")
         _set_direct_solver(ksp, s.symmetric)
         ksp.setOperators(s.A)
         ksp.setUp()

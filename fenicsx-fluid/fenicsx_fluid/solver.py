@@ -102,7 +102,20 @@ class StateError(ValueError):
     """A state (a checkpoint) that does not fit this solver: a missing key, a wrong shape."""
 
 
+#: MUMPS's elimination order (ICNTL(7)): PORD. MUMPS's automatic choice (7) picks AMF for the
+#: step matrix; on the paper mesh PORD's factor has 3.61 M entries against AMF's 4.36 M
+#: (docs/BENCHMARKS.md, 2026-12-18 "The FEniCSx server's trial"). Debian's MUMPS has no METIS
+#: (asked for, 5, it uses PORD: INFOG(7) = 4), and SCOTCH (3) gives the same factor as PORD.
+MUMPS_ORDERING = 4
+
+
 def _set_direct_solver(ksp, symmetric: bool):
+    """A direct solve with MUMPS, LDLᵀ (``symmetric``) or LU, in METIS order. The KSP must have
+    an options prefix of its own: the ordering goes into PETSc's options under it."""
+    prefix = ksp.getOptionsPrefix()
+    if not prefix:
+        raise ValueError("_set_direct_solver: the KSP needs an options prefix of its own")
+    PETSc.Options()[f"{prefix}mat_mumps_icntl_7"] = MUMPS_ORDERING
     ksp.setType("preonly")
     pc = ksp.getPC()
     pc.setType("cholesky" if symmetric else "lu")
