@@ -258,7 +258,12 @@ class FluidSolver:
         history = history if unsteady else ufl.as_vector([c(0.0), c(0.0)])
         advecting = self.e1 * u_n + self.e2 * u_nm1 if self.inertia == "full" else None
         form = self.residual(u, p, v, q, dx, mass, history, advecting)
-        self.a_step = fem.form(ufl.lhs(form))
+        lhs = ufl.lhs(form)
+        #: whether the step matrix reads the committed state (the advecting velocity of
+        #: ``full``), not only the constants: then its lifting changes at every step
+        self._matrix_reads_state = any(
+            c in (self.w_n, self.w_nm1) for c in lhs.coefficients())
+        self.a_step = fem.form(lhs)
         self.L_step = fem.form(ufl.rhs(form))
         self.symmetric = self.disc.symmetric(convective=self.inertia == "full")
         self.A = fem_petsc.create_matrix(self.a_step)
@@ -267,6 +272,10 @@ class FluidSolver:
         # lifting of the boundary values) changes once per step, not per coupling iteration.
         self._b_base = fem_petsc.create_vector(self.L_step)
         self._base_key = None
+        # The lifting −A g of the boundary values: a function of the step matrix alone, which
+        # at a constant dt stays the same for the whole run (unless it reads the state).
+        self._lifting = fem_petsc.create_vector(self.L_step)
+        self._lifting_key = None
         self._generation = 0  # bumped whenever the committed state changes
         self.ksp = None
         self._new_ksp()
@@ -350,10 +359,17 @@ class FluidSolver:
         key = (self.inv_dt.value.item(), self.c0.value.item(), self.c1.value.item(),
                self.c2.value.item(), self.e1.value.item(), self.e2.value.item(), self._generation)
         if key != self._base_key:
+            lifting_key = key[:-1] + ((self._generation,) if self._matrix_reads_state else ())
+            if lifting_key != self._lifting_key:
+                with self._lifting.localForm() as loc:
+                    loc.set(0.0)
+                fem_petsc.apply_lifting(self._lifting, [self.a_step], bcs=[self.bcs])
+                self._lifting_key = lifting_key
             with self._b_base.localForm() as loc:
                 loc.set(0.0)
             fem_petsc.assemble_vector(self._b_base, self.L_step)
-            fem_petsc.apply_lifting(self._b_base, [self.a_step], bcs=[self.bcs])
+            with self._b_base.localForm() as loc, self._lifting.localForm() as lifting:
+                loc.array[:] += lifting.array
             self._base_key = key
         b = self.b
         with b.localForm() as loc, self._b_base.localForm() as base:
