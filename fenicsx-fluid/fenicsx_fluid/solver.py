@@ -104,8 +104,8 @@ class StateError(ValueError):
 
 #: MUMPS's elimination order (ICNTL(7)): PORD. MUMPS's automatic choice (7) picks AMF for the
 #: step matrix; on the paper mesh PORD's factor has 3.61 M entries against AMF's 4.36 M
-#: (docs/BENCHMARKS.md, 2026-12-18 "The FEniCSx server's trial"). Debian's MUMPS has no METIS
-#: (asked for, 5, it uses PORD: INFOG(7) = 4), and SCOTCH (3) gives the same factor as PORD.
+#: (docs/BENCHMARKS.md, "2026-12-18 (evening): the FEniCSx server's trial"). Debian's MUMPS
+#: has no METIS (asked for, 5, it uses PORD: INFOG(7) = 4); SCOTCH (3) gives PORD's factor.
 MUMPS_ORDERING = 4
 
 

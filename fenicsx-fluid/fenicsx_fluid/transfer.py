@@ -198,7 +198,8 @@ class PressureGauge:
         self.ksp.setOptionsPrefix(f"gauge_{id(self)}_")
         # AMD order (ICNTL(7) = 0): MUMPS's automatic choice for N is PORD, whose analysis of
         # this matrix took 9-10 s of the server's set-up on the paper mesh (AMD: 0.4 s, a
-        # factor of the same size; docs/BENCHMARKS.md, 2026-12-18 "The FEniCSx server's trial").
+        # factor of the same size; docs/BENCHMARKS.md, "2026-12-18 (evening): the FEniCSx
+        # server's trial").
         PETSc.Options()[f"gauge_{id(self)}_mat_mumps_icntl_7"] = 0
         self.ksp.setType("preonly")
         pc = self.ksp.getPC()
