@@ -265,6 +265,19 @@ class FluidSolver:
             c in (self.w_n, self.w_nm1) for c in lhs.coefficients())
         self.a_step = fem.form(lhs)
         self.L_step = fem.form(ufl.rhs(form))
+        # Without stabilisation the right-hand side is the history alone,
+        # ρ/dt (c₁uⁿ + c₂uⁿ⁻¹, v) = ρ/dt M (c₁wⁿ + c₂wⁿ⁻¹): a product with the mass matrix
+        # (without the mixed pattern's stored zeros) instead of a form's assembly a step. On
+        # one rank (the matrix without its stored zeros is refused in parallel, transfer.py).
+        self._history_mass = None
+        if unsteady and not self.disc.stabilised and self.comm.size == 1:
+            from .transfer import _without_stored_zeros
+
+            M = fem_petsc.assemble_matrix(fem.form(ufl.inner(u, v) * dx))
+            M.assemble()
+            self._history_mass = _without_stored_zeros(M, self.comm)
+            M.destroy()
+            self._history_w = self._history_mass.createVecRight()
         self.symmetric = self.disc.symmetric(convective=self.inertia == "full")
         self.A = fem_petsc.create_matrix(self.a_step)
         self.b = fem_petsc.create_vector(self.L_step)
@@ -365,9 +378,15 @@ class FluidSolver:
                     loc.set(0.0)
                 fem_petsc.apply_lifting(self._lifting, [self.a_step], bcs=[self.bcs])
                 self._lifting_key = lifting_key
-            with self._b_base.localForm() as loc:
-                loc.set(0.0)
-            fem_petsc.assemble_vector(self._b_base, self.L_step)
+            if self._history_mass is not None:
+                scale = self.rho.value * self.inv_dt.value
+                self._history_w.array[:] = scale * (self.c1.value * self.w_n.x.array
+                                                    + self.c2.value * self.w_nm1.x.array)
+                self._history_mass.mult(self._history_w, self._b_base)
+            else:
+                with self._b_base.localForm() as loc:
+                    loc.set(0.0)
+                fem_petsc.assemble_vector(self._b_base, self.L_step)
             with self._b_base.localForm() as loc, self._lifting.localForm() as lifting:
                 loc.array[:] += lifting.array
             self._base_key = key
