@@ -110,7 +110,7 @@ MUMPS_ORDERING = 4
 
 
 def _set_direct_solver(ksp, symmetric: bool):
-    """A direct solve with MUMPS, LDLᵀ (``symmetric``) or LU, in METIS order. The KSP must have
+    """A direct solve with MUMPS, LDLᵀ (``symmetric``) or LU, in PORD order. The KSP must have
     an options prefix of its own: the ordering goes into PETSc's options under it."""
     prefix = ksp.getOptionsPrefix()
     if not prefix:
