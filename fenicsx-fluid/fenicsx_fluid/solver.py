@@ -102,7 +102,20 @@ class StateError(ValueError):
     """A state (a checkpoint) that does not fit this solver: a missing key, a wrong shape."""
 
 
+#: MUMPS's elimination order (ICNTL(7)): PORD. MUMPS's automatic choice (7) picks AMF for the
+#: step matrix; on the paper mesh PORD's factor has 3.61 M entries against AMF's 4.36 M
+#: (docs/BENCHMARKS.md, "2026-12-18 (evening): the FEniCSx server's trial"). Debian's MUMPS
+#: has no METIS (asked for, 5, it uses PORD: INFOG(7) = 4); SCOTCH (3) gives PORD's factor.
+MUMPS_ORDERING = 4
+
+
 def _set_direct_solver(ksp, symmetric: bool):
+    """A direct solve with MUMPS, LDLᵀ (``symmetric``) or LU, in PORD order. The KSP must have
+    an options prefix of its own: the ordering goes into PETSc's options under it."""
+    prefix = ksp.getOptionsPrefix()
+    if not prefix:
+        raise ValueError("_set_direct_solver: the KSP needs an options prefix of its own")
+    PETSc.Options()[f"{prefix}mat_mumps_icntl_7"] = MUMPS_ORDERING
     ksp.setType("preonly")
     pc = ksp.getPC()
     pc.setType("cholesky" if symmetric else "lu")
@@ -245,8 +258,26 @@ class FluidSolver:
         history = history if unsteady else ufl.as_vector([c(0.0), c(0.0)])
         advecting = self.e1 * u_n + self.e2 * u_nm1 if self.inertia == "full" else None
         form = self.residual(u, p, v, q, dx, mass, history, advecting)
-        self.a_step = fem.form(ufl.lhs(form))
+        lhs = ufl.lhs(form)
+        #: whether the step matrix reads the committed state (the advecting velocity of
+        #: ``full``), not only the constants: then its lifting changes at every step
+        self._matrix_reads_state = any(
+            c in (self.w_n, self.w_nm1) for c in lhs.coefficients())
+        self.a_step = fem.form(lhs)
         self.L_step = fem.form(ufl.rhs(form))
+        # Without stabilisation the right-hand side is the history alone,
+        # ρ/dt (c₁uⁿ + c₂uⁿ⁻¹, v) = ρ/dt M (c₁wⁿ + c₂wⁿ⁻¹): a product with the mass matrix
+        # (without the mixed pattern's stored zeros) instead of a form's assembly a step. On
+        # one rank (the matrix without its stored zeros is refused in parallel, transfer.py).
+        self._history_mass = None
+        if unsteady and not self.disc.stabilised and self.comm.size == 1:
+            from .transfer import _without_stored_zeros
+
+            M = fem_petsc.assemble_matrix(fem.form(ufl.inner(u, v) * dx))
+            M.assemble()
+            self._history_mass = _without_stored_zeros(M, self.comm)
+            M.destroy()
+            self._history_w = self._history_mass.createVecRight()
         self.symmetric = self.disc.symmetric(convective=self.inertia == "full")
         self.A = fem_petsc.create_matrix(self.a_step)
         self.b = fem_petsc.create_vector(self.L_step)
@@ -254,6 +285,10 @@ class FluidSolver:
         # lifting of the boundary values) changes once per step, not per coupling iteration.
         self._b_base = fem_petsc.create_vector(self.L_step)
         self._base_key = None
+        # The lifting −A g of the boundary values: a function of the step matrix alone, which
+        # at a constant dt stays the same for the whole run (unless it reads the state).
+        self._lifting = fem_petsc.create_vector(self.L_step)
+        self._lifting_key = None
         self._generation = 0  # bumped whenever the committed state changes
         self.ksp = None
         self._new_ksp()
@@ -337,10 +372,23 @@ class FluidSolver:
         key = (self.inv_dt.value.item(), self.c0.value.item(), self.c1.value.item(),
                self.c2.value.item(), self.e1.value.item(), self.e2.value.item(), self._generation)
         if key != self._base_key:
-            with self._b_base.localForm() as loc:
-                loc.set(0.0)
-            fem_petsc.assemble_vector(self._b_base, self.L_step)
-            fem_petsc.apply_lifting(self._b_base, [self.a_step], bcs=[self.bcs])
+            lifting_key = key[:-1] + ((self._generation,) if self._matrix_reads_state else ())
+            if lifting_key != self._lifting_key:
+                with self._lifting.localForm() as loc:
+                    loc.set(0.0)
+                fem_petsc.apply_lifting(self._lifting, [self.a_step], bcs=[self.bcs])
+                self._lifting_key = lifting_key
+            if self._history_mass is not None:
+                scale = self.rho.value * self.inv_dt.value
+                self._history_w.array[:] = scale * (self.c1.value * self.w_n.x.array
+                                                    + self.c2.value * self.w_nm1.x.array)
+                self._history_mass.mult(self._history_w, self._b_base)
+            else:
+                with self._b_base.localForm() as loc:
+                    loc.set(0.0)
+                fem_petsc.assemble_vector(self._b_base, self.L_step)
+            with self._b_base.localForm() as loc, self._lifting.localForm() as lifting:
+                loc.array[:] += lifting.array
             self._base_key = key
         b = self.b
         with b.localForm() as loc, self._b_base.localForm() as base:
