@@ -130,12 +130,26 @@ pub fn try_correct_area(
         a1 += dx * sn + dn * sy;
         a2 += dn * sn;
     }
+    shift_to_area(x, &normals, (a1, a2), target, enclosed_area)
+}
+
+/// Newton from `δ = 0` on `area(X + δ n) = target`, the area being exactly
+/// `A(0) + a1 δ + a2 δ²` along the fixed normals (the half ring's [`try_correct_area`] and the
+/// closed ring's [`try_correct_ring_area`], each with its own polygon's area).
+fn shift_to_area(
+    x: &[Vector2<f64>],
+    normals: &[Vector2<f64>],
+    (a1, a2): (f64, f64),
+    target: f64,
+    area: fn(&[Vector2<f64>]) -> f64,
+) -> Result<Vec<Vector2<f64>>, MembraneError> {
+    let fail = |reason: String| MembraneError::AreaCorrection { target, reason };
     let shifted = |delta: f64| -> Vec<Vector2<f64>> {
-        x.iter().zip(&normals).map(|(p, n)| p + n * delta).collect()
+        x.iter().zip(normals).map(|(p, n)| p + n * delta).collect()
     };
     let mut delta = 0.0;
     for _ in 0..60 {
-        let residual = enclosed_area(&shifted(delta)) - target;
+        let residual = area(&shifted(delta)) - target;
         if residual.abs() <= 1e-13 * target {
             return Ok(shifted(delta));
         }
@@ -152,7 +166,7 @@ pub fn try_correct_area(
     }
     Err(fail(format!(
         "Newton on the normal shift did not converge (area {:e} m²)",
-        enclosed_area(x)
+        area(x)
     )))
 }
 
@@ -233,28 +247,5 @@ pub fn try_correct_ring_area(
         a1 += 0.5 * (cross(x[j], normals[k]) + cross(normals[j], x[k]));
         a2 += 0.5 * cross(normals[j], normals[k]);
     }
-    let shifted = |delta: f64| -> Vec<Vector2<f64>> {
-        x.iter().zip(&normals).map(|(p, m)| p + m * delta).collect()
-    };
-    let mut delta = 0.0;
-    for _ in 0..60 {
-        let residual = ring_area(&shifted(delta)) - target;
-        if residual.abs() <= 1e-13 * target {
-            return Ok(shifted(delta));
-        }
-        let slope = a1 + 2.0 * a2 * delta;
-        if slope == 0.0 || !slope.is_finite() {
-            return Err(fail(format!(
-                "the area does not change along the normals at shift {delta:e} m"
-            )));
-        }
-        delta -= residual / slope;
-        if !delta.is_finite() {
-            break;
-        }
-    }
-    Err(fail(format!(
-        "Newton on the normal shift did not converge (area {:e} m²)",
-        ring_area(x)
-    )))
+    shift_to_area(x, &normals, (a1, a2), target, ring_area)
 }
