@@ -42,6 +42,16 @@ fn single_phase(dir: &Path, nx: usize, ny: usize) -> PathBuf {
     path
 }
 
+/// The scalar `name` of a ladder of `convergence.json`.
+fn scalar<'a>(ladder: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    ladder["scalars"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == name)
+        .unwrap_or_else(|| panic!("no scalar {name} in {ladder}"))
+}
+
 fn ok(o: &Output) -> String {
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
     assert_eq!(
@@ -78,12 +88,7 @@ fn the_single_phase_pressure_converges_at_second_order_within_its_gci() {
         .map(|l| l["nx"].as_u64().unwrap())
         .collect();
     assert_eq!(nx, [40, 80, 160]);
-    let single = mesh["scalars"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|s| s["name"] == "single_phase_pressure_pa")
-        .unwrap();
+    let single = scalar(mesh, "single_phase_pressure_pa");
     assert_eq!(single["status"], "converging", "{single}");
     let p = single["observed_order"].as_f64().unwrap();
     assert!((1.8..2.2).contains(&p), "observed order {p}");
@@ -109,12 +114,7 @@ fn the_single_phase_pressure_converges_at_second_order_within_its_gci() {
         "|{finest} − {fine}| vs GCI {gci}"
     );
     // The capsule scalars of a single-phase case have no values: named, not numbered.
-    let peak = mesh["scalars"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|s| s["name"] == "peak_pressure_pa")
-        .unwrap();
+    let peak = scalar(mesh, "peak_pressure_pa");
     assert_eq!(peak["status"], "not_enough_levels");
 
     // Run again: the levels are complete, nothing is recomputed (the summaries stay).
@@ -204,12 +204,7 @@ fn a_ladder_of_one_direction_refines_only_that_direction() {
             };
             assert!((h / want - 1.0).abs() < 1e-12, "{refine}: h {h} vs {want}");
         }
-        let single = mesh["scalars"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|s| s["name"] == "single_phase_pressure_pa")
-            .unwrap();
+        let single = scalar(mesh, "single_phase_pressure_pa");
         eprintln!("{refine}: {single}");
         if refine == "nx" {
             // Along the channel the single-phase error is the wall's chords between the
