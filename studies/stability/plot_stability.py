@@ -175,7 +175,7 @@ def grid_tables(records):
                 row.append(cell(hit[0]) if hit else "")
             out.append(f"| {dt:g} | " + " | ".join(row) + " |")
     out.append("\n**Lines** through the base (Ca_s = 0.06, dt = 1 ms, α = 0.1, ā = 1.63, Re = 1, "
-               "iqn-ils)\n")
+               "the base's iqn-imvj, stream-function sampling)\n")
     out.append("| parameter | value: result |")
     out.append("|---|---|")
     for g in sorted({r["group"] for r in records if r["group"].startswith("line_")}):

@@ -25,7 +25,7 @@ STEPS = 100
 MAX_END_S = 0.5
 
 # One-at-a-time lines through the base (Ca_s = 0.06, dt = 1e-3 s, α = 0.1, ā = 1.63, Re = 1,
-# iqn-ils). The Re line lets `inertia = "auto"` choose (full convection above Re = 1).
+# the base's coupling: iqn-imvj with stream-function sampling). The Re line lets `inertia = "auto"` choose (full convection above Re = 1).
 LINES = {
     "capillary_number": ("capsule.capillary_number",
                          [1e-3, 3e-3, 1e-2, 3e-2, 0.06, 0.1, 0.3, 1.0, 3.0, 10.0], {}),
@@ -35,11 +35,11 @@ LINES = {
                      [0.5, 0.8, 1.0, 1.2, 1.4, 1.63, 1.8, 2.0, 2.2], {}),
     "reynolds": ("flow.reynolds", [1e-3, 1e-2, 0.1, 1.0, 5.0, 10.0, 20.0, 50.0],
                  {"fluid.inertia": "auto"}),
-    "scheme": ("coupling.scheme", ["explicit", "constant", "aitken", "iqn-ils"], {}),
+    "scheme": ("coupling.scheme", ["explicit", "constant", "aitken", "iqn-ils", "iqn-imvj"], {}),
 }
 PLANE_CA = [1e-3, 1e-2, 0.06, 0.3, 1.0, 10.0]
 PLANE_DT = [1e-5, 1e-4, 1e-3, 3e-3, 1e-2]
-PLANE_SCHEMES = ["explicit", "aitken", "iqn-ils"]
+PLANE_SCHEMES = ["explicit", "aitken", "iqn-ils", "iqn-imvj"]
 
 
 def run_end(base, overrides):
