@@ -261,6 +261,51 @@ impl Assembler {
         b
     }
 
+    /// `(f, v)̂` with a composite rule: cell `c` split into `n × n` equal sub-cells of its
+    /// reference square, 2×2 Gauss points each, `n = subdivisions(c)`; cells with `n = 0` are
+    /// skipped (where `f` is known to vanish). For a body force that jumps inside a cell (a
+    /// load on one side of a membrane, docs/STUDIES.md §3, "Where the first order comes
+    /// from"), where the cell's 4×4 Gauss rule errs at O(1) in that cell; the composite rule
+    /// converges as the sub-cells shrink. Exact, like the 4×4 rule, for `f` affine in the
+    /// reference coordinates of an affine cell.
+    pub fn body_force_vector_composite(
+        &self,
+        f: &dyn Fn(f64, f64) -> [f64; 2],
+        subdivisions: &dyn Fn(usize) -> usize,
+    ) -> Vec<f64> {
+        let gauss = [0.5 - 0.5 / 3f64.sqrt(), 0.5 + 0.5 / 3f64.sqrt()];
+        let mut b = vec![0.0; self.dofs.len()];
+        for c in 0..self.cells() {
+            let n = subdivisions(c);
+            if n == 0 {
+                continue;
+            }
+            let nodes = self.dofs.cell_velocity_nodes(c);
+            let weight = 0.25 / (n * n) as f64;
+            for (si, sj) in (0..n).flat_map(|si| (0..n).map(move |sj| (si, sj))) {
+                for (gx, gy) in gauss
+                    .iter()
+                    .flat_map(|&gx| gauss.iter().map(move |&gy| (gx, gy)))
+                {
+                    let (xi, eta) = ((si as f64 + gx) / n as f64, (sj as f64 + gy) / n as f64);
+                    let m = self.geometry.eval(c, xi, eta);
+                    let fq = f(m.x[0], m.x[1]);
+                    if fq == [0.0; 2] {
+                        continue;
+                    }
+                    let (phi, _) = crate::space::basis::q2(xi, eta);
+                    for a in 0..9 {
+                        for d in 0..2 {
+                            b[self.dofs.velocity_dof(nodes[a], d)] +=
+                                weight * m.det * phi[a] * fq[d];
+                        }
+                    }
+                }
+            }
+        }
+        b
+    }
+
     /// `∫̂_outlet g·v dŝ` for a traction `g(x̂, ŷ)` on the outlet facets (x = L, ξ = 1 of the
     /// last column), 4 Gauss points per facet.
     pub fn outlet_traction_vector(&self, g: &dyn Fn(f64, f64) -> [f64; 2]) -> Vec<f64> {

@@ -228,12 +228,33 @@ impl ChannelFlow {
     pub fn add_body_force(&mut self, f: &dyn Fn(f64, f64) -> [f64; 2]) {
         let s = self.scale;
         let b = self.assembler.body_force_vector(&|x, y| f(x * s, y * s));
-        let k = s * s / self.settings.viscosity;
+        self.add_fixed_load(&b);
+    }
+
+    /// `fixed_load += (ℓ²/μ) b` for `b = (f, v)̂` of a body force (the scaling of
+    /// [`crate::assembly`]).
+    fn add_fixed_load(&mut self, b: &[f64]) {
+        let k = self.scale * self.scale / self.settings.viscosity;
         self.fixed_load
             .iter_mut()
-            .zip(&b)
+            .zip(b)
             .for_each(|(l, v)| *l += k * v);
         self.steady = None;
+    }
+
+    /// Add a body force `f(x, y)` (N/m³, SI coordinates) integrated with the composite rule of
+    /// [`Assembler::body_force_vector_composite`] (`subdivisions(c)` sub-cells a side in cell
+    /// `c`, 0 to skip it): for a force that jumps inside cells.
+    pub fn add_body_force_composite(
+        &mut self,
+        f: &dyn Fn(f64, f64) -> [f64; 2],
+        subdivisions: &dyn Fn(usize) -> usize,
+    ) {
+        let s = self.scale;
+        let b = self
+            .assembler
+            .body_force_vector_composite(&|x, y| f(x * s, y * s), subdivisions);
+        self.add_fixed_load(&b);
     }
 
     /// Add a traction `g(x, y)` (Pa) on the outlet: the natural condition becomes
