@@ -30,6 +30,7 @@
 //! and the membrane velocity is the stream-function sample of `u_s` (`u_J = 0` there).
 //!
 //! `cargo run --release -p capsule-fluid --example interface_order` (about 2 minutes).
+//! `tests/interface_order.rs` checks the first two rows' orders on the three coarser levels.
 
 use capsule_case::case::{Inertia, MeshSpec, Sampling, Spreading, TimeScheme, ViscousForm};
 use capsule_case::mesh::QuadMesh;
@@ -39,14 +40,14 @@ use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use std::f64::consts::PI;
 
 const LEVELS: usize = 4;
-const COARSE_SEGMENTS: usize = 80;
+pub const COARSE_SEGMENTS: usize = 80;
 const X0: f64 = 0.75e-3;
 const RADIUS: f64 = 0.2e-3;
 const AMPLITUDE: f64 = 1e-3;
 const VISCOSITY: f64 = 1e-3;
 
 #[derive(Clone, Copy, PartialEq)]
-enum Load {
+pub enum Load {
     Normal,
     Tangential,
     /// The tangential load through the kink correction.
@@ -122,7 +123,7 @@ fn subdivisions(flow: &ChannelFlow, c: usize) -> usize {
 }
 
 /// The velocity (m/s) the load adds at the coarse nodes, on level `level` (ny = 9·2^level).
-fn load_velocity(
+pub fn load_velocity(
     sampling: Sampling,
     spreading: Spreading,
     load: Load,
