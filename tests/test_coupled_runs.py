@@ -283,7 +283,10 @@ def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_p
 def test_sigint_to_cross_check_leaves_no_fluid_server(capsule_bin, private_tmp, tmp_path):
     # capsule itself spawned the server (fluid::server_process): Ctrl-C kills capsule without
     # destructors; the server, in its own process group, must still go (PR_SET_PDEATHSIG).
-    case = write_case(tmp_path / "long.toml", end=0.1, fields_every=0, snapshots_every=100)
+    # 0.5 s: the Rust half of the cross-check stays short, and the FEniCSx half runs for
+    # seconds after its third row (at 0.1 s it could finish before the signal on a loaded
+    # machine: a fresh-clone CI of 2026-12-18 saw it exit 0).
+    case = write_case(tmp_path / "long.toml", end=0.5, fields_every=0, snapshots_every=100)
     out = tmp_path / "cc"
     proc = subprocess.Popen([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
                             env=env_for(capsule_bin, private_tmp), start_new_session=True,
