@@ -284,8 +284,9 @@ def test_sigint_to_cross_check_leaves_no_fluid_server(capsule_bin, private_tmp, 
     # capsule itself spawned the server (fluid::server_process): Ctrl-C kills capsule without
     # destructors; the server, in its own process group, must still go (PR_SET_PDEATHSIG).
     # 0.5 s: the Rust half of the cross-check stays short, and the FEniCSx half runs for
-    # seconds after its third row (at 0.1 s it could finish before the signal on a loaded
-    # machine: a fresh-clone CI of 2026-12-18 saw it exit 0).
+    # seconds after its third row. At 0.1 s a fresh-clone CI on a loaded machine (2026-12-18)
+    # saw the cross-check exit 0 instead of dying by the signal, most likely because it had
+    # finished between the third row and the signal (~97 steps of ~5 ms).
     case = write_case(tmp_path / "long.toml", end=0.5, fields_every=0, snapshots_every=100)
     out = tmp_path / "cc"
     proc = subprocess.Popen([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
