@@ -283,14 +283,14 @@ def test_cross_check_exits_1_above_the_tolerance(capsule_bin, private_tmp, tmp_p
 def test_sigint_to_cross_check_leaves_no_fluid_server(capsule_bin, private_tmp, tmp_path):
     # capsule itself spawned the server (fluid::server_process): Ctrl-C kills capsule without
     # destructors; the server, in its own process group, must still go (PR_SET_PDEATHSIG).
-    # 0.5 s: the Rust half of the cross-check stays short, and the FEniCSx half runs for
-    # seconds after its third row. At 0.1 s a fresh-clone CI on a loaded machine (2026-12-18)
-    # saw the cross-check exit 0 instead of dying by the signal, most likely because it had
-    # finished between the third row and the signal (~97 steps of ~5 ms).
-    case = write_case(tmp_path / "long.toml", end=0.5, fields_every=0, snapshots_every=100)
+    case = write_case(tmp_path / "long.toml", end=0.1, fields_every=0, snapshots_every=100)
     out = tmp_path / "cc"
+    # SIGINT's default action in the child, as on a terminal: a test run started as a
+    # background job of a non-interactive shell (`./test &`) inherits SIGINT ignored, and
+    # the cross-check then ran to its end and exited 0 (seen 2026-12-18).
     proc = subprocess.Popen([capsule_bin, "cross-check", case, "--out", out, "--quiet"],
                             env=env_for(capsule_bin, private_tmp), start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         wait_for(lambda: rows_written(out / "fenicsx") >= 3, 120, "the fenicsx run to start")
