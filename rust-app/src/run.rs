@@ -32,9 +32,9 @@ mod run_dir;
 pub mod startup;
 pub mod summary;
 
-use capsule_case::case::{Case, InitialFlow};
+use capsule_case::case::{Case, InitialFlow, KinkCorrection};
 use capsule_coupling::fluid::{FluidError, FluidSolver};
-use capsule_coupling::Coupler;
+use capsule_coupling::{kink, Coupler};
 use capsule_membrane::MembraneSet;
 use nalgebra::Vector2;
 use output::{io_error, CsvWriter, TimeseriesRow, COUPLING_LOG_HEADER, TIMESERIES_HEADER};
@@ -330,6 +330,7 @@ fn start_fresh(
             .map_err(fluid_error("writing the initial fields"))?;
     }
     Ok(Some(LoopState {
+        coupler: coupler(case, &membrane),
         membrane,
         x,
         area0,
@@ -337,12 +338,26 @@ fn start_fresh(
         step: 0,
         last_snapshot: 0,
         last_fields: 0,
-        coupler: Coupler::new(case.coupling)
-            .with_domain(case.quad_mesh())
-            .with_time_scheme(case.fluid.time_scheme),
         series,
         log,
     }))
+}
+
+/// The case's coupling of `membrane` to the fluid: its scheme, the domain its positions are
+/// checked against, the kinematic time scheme and the kink correction.
+fn coupler(case: &Case, membrane: &MembraneSet) -> Coupler {
+    let kink = (case.coupling.kink_correction == KinkCorrection::Local).then(|| {
+        let rings = membrane
+            .ranges()
+            .into_iter()
+            .map(|r| (r, membrane.kind()))
+            .collect();
+        kink::KinkCorrection::new(case.quad_mesh(), case.fluid.viscosity, rings)
+    });
+    Coupler::new(case.coupling)
+        .with_domain(case.quad_mesh())
+        .with_time_scheme(case.fluid.time_scheme)
+        .with_kink_correction(kink)
 }
 
 /// A restarted run: the loop's state and the fluid's from the checkpoint; the output files
@@ -368,9 +383,7 @@ fn resume(
             ck.rest_lengths_m.len()
         )));
     }
-    let mut coupler = Coupler::new(case.coupling)
-        .with_domain(case.quad_mesh())
-        .with_time_scheme(case.fluid.time_scheme);
+    let mut coupler = coupler(case, &membrane);
     coupler.restore(&ck.coupler).map_err(bad)?;
     fluid
         .initialise()

@@ -176,6 +176,17 @@ fn malformed() -> Vec<(String, String, &'static str)> {
         "[coupling]\nsampling = \"nearest\"\n[output]",
         "coupling.sampling",
     );
+    bad(
+        "[output]",
+        "[coupling]\nkink_correction = \"global\"\n[output]",
+        "coupling.kink_correction",
+    );
+    // The local kink correction is calibrated for the stream-function transfer only.
+    bad(
+        "[output]",
+        "[coupling]\nsampling = \"basis\"\nkink_correction = \"local\"\n[output]",
+        "coupling.kink_correction",
+    );
     out
 }
 

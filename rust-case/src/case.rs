@@ -205,6 +205,27 @@ pub enum Spreading {
     Basis,
 }
 
+/// A correction of the membrane velocity for the kink of the tangential load
+/// (capsule-coupling's `kink` module; docs/STUDIES.md §3, "A local correction of the kink").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KinkCorrection {
+    /// The sampled velocity as it is: first order in h under a tangential load.
+    None,
+    /// The local tangential self-mobility `c·h_n·f_τ/μ` added along the membrane (calibrated
+    /// for the stream-function sampling with adjoint spreading).
+    Local,
+}
+
+impl KinkCorrection {
+    pub fn name(self) -> &'static str {
+        match self {
+            KinkCorrection::None => "none",
+            KinkCorrection::Local => "local",
+        }
+    }
+}
+
 impl Sampling {
     pub fn name(self) -> &'static str {
         match self {
@@ -335,6 +356,8 @@ pub struct Coupling {
     pub sampling: Sampling,
     /// The membrane forces into the fluid.
     pub spreading: Spreading,
+    /// The correction of the membrane velocity for the tangential load's kink.
+    pub kink_correction: KinkCorrection,
     /// The first iterate of a step.
     pub predictor: Predictor,
 }

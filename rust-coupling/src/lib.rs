@@ -25,7 +25,9 @@
 //! fluid velocity after one step from the committed state `uⁿ` with point forces `F`, sampled
 //! at `X` with the same basis values that spread the forces. One coupling iteration evaluates
 //! `X̃ᵏ = H(Xᵏ)` (forces → [`FluidSolver::solve_step`] → velocities → advection, ends kept on
-//! the symmetry plane by [`Structure::advect`]) and its residual `rᵏ = X̃ᵏ − Xᵏ`; a scheme
+//! the symmetry plane by [`Structure::advect`]; with `coupling.kink_correction = "local"` the
+//! velocities first take module [`kink`]'s tangential self-mobility, so `uⁿ⁺¹[F](X)` above is
+//! the sampled velocity plus `M_kink·F`) and its residual `rᵏ = X̃ᵏ − Xᵏ`; a scheme
 //! proposes `Xᵏ⁺¹` (module [`relaxation`]: constant and Aitken; modules [`iqn_ils`] and
 //! [`iqn_imvj`]).
 //!
@@ -64,6 +66,7 @@
 pub mod fluid;
 pub mod iqn_ils;
 pub mod iqn_imvj;
+pub mod kink;
 pub mod relaxation;
 pub mod state;
 
@@ -285,6 +288,9 @@ pub struct Coupler {
     time_scheme: TimeScheme,
     /// `Xⁿ⁻¹` and the step `Xⁿ⁻¹ → Xⁿ` (BDF2), from the last accepted step.
     previous: Option<(Vec<Vector2<f64>>, f64)>,
+    /// The membrane's tangential self-mobility added to the fluid's velocities (module
+    /// [`kink`]; `coupling.kink_correction`).
+    kink: Option<kink::KinkCorrection>,
 }
 
 /// The kinematic update of one attempt: `X̃ = base + dt_eff·U`.
@@ -297,6 +303,13 @@ impl Coupler {
     /// Check positions about to be accepted against this domain (see the module doc).
     pub fn with_domain(mut self, domain: capsule_case::mesh::QuadMesh) -> Self {
         self.domain = Some(domain);
+        self
+    }
+
+    /// Add the membrane's tangential self-mobility to every velocity the fluid returns, before
+    /// the kinematic update (module [`kink`]); the velocities reported are the corrected ones.
+    pub fn with_kink_correction(mut self, kink: Option<kink::KinkCorrection>) -> Self {
+        self.kink = kink;
         self
     }
 
@@ -378,6 +391,7 @@ impl Coupler {
             domain: None,
             time_scheme: TimeScheme::Bdf1,
             previous: None,
+            kink: None,
         }
     }
 
@@ -511,7 +525,7 @@ impl Coupler {
                 };
                 return fail(failure, history);
             }
-            let result = match fluid.solve_step(dt, &x, &forces) {
+            let mut result = match fluid.solve_step(dt, &x, &forces) {
                 Ok(r) => r,
                 Err(FluidError::PointOutside { x, y }) => {
                     return fail(AttemptFailure::PointOutside { x, y, iteration }, history);
@@ -531,6 +545,9 @@ impl Coupler {
                     iteration,
                 };
                 return fail(failure, history);
+            }
+            if let Some(kink) = &self.kink {
+                kink.correct(&x, &forces, &mut result.velocities);
             }
             let x_tilde = structure.advect(base, &result.velocities, *dt_eff);
             let (xv, xtv) = (flatten(&x), flatten(&x_tilde));

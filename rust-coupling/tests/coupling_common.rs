@@ -27,6 +27,7 @@ pub fn settings(scheme: CouplingScheme) -> Coupling {
         max_retries: 0,
         sampling: capsule_case::case::Sampling::Basis,
         spreading: capsule_case::case::Spreading::Adjoint,
+        kink_correction: capsule_case::case::KinkCorrection::None,
         predictor: capsule_case::case::Predictor::ConstantVelocity,
     }
 }
@@ -203,6 +204,7 @@ pub fn seed_case(
             max_retries: 4,
             sampling: Sampling::Basis,
             spreading: Spreading::Adjoint,
+            kink_correction: capsule_case::case::KinkCorrection::None,
             predictor: Predictor::ConstantVelocity,
         },
         output: Output {

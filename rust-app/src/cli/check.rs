@@ -8,7 +8,8 @@
 
 use capsule_case::case::resolved::Resolved;
 use capsule_case::case::{
-    approx, show, significant, Case, ContactModel, CouplingScheme, Inertia, MembraneLaw,
+    approx, show, significant, Case, ContactModel, CouplingScheme, Inertia, KinkCorrection,
+    MembraneLaw,
 };
 use capsule_case::channel::Profile;
 use serde::Serialize;
@@ -500,6 +501,21 @@ impl AsTable for Resolved<'_> {
                 show(co.filter),
                 co.max_retries
             ),
+        );
+        t.text(
+            "transfer",
+            &format!("{} / {}", co.sampling.name(), co.spreading.name()),
+            "membrane velocity (sampling) / forces into the fluid (spreading)",
+        );
+        t.text(
+            "kink",
+            co.kink_correction.name(),
+            match co.kink_correction {
+                KinkCorrection::None => "the tangential load's kink as the transfer smears it",
+                KinkCorrection::Local => {
+                    "local tangential self-mobility c·h_n·f_τ/μ added along the membrane"
+                }
+            },
         );
 
         let out = &case.output;

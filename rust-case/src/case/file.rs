@@ -8,8 +8,8 @@
 //! every key, its unit and its default is `docs/CASE_FORMAT.md`.
 
 use crate::case::{
-    ContactModel, CouplingScheme, Discretisation, Inertia, InitialFlow, MembraneLaw, Predictor,
-    Sampling, Spreading, TimeScheme, ViscousForm,
+    ContactModel, CouplingScheme, Discretisation, Inertia, InitialFlow, KinkCorrection,
+    MembraneLaw, Predictor, Sampling, Spreading, TimeScheme, ViscousForm,
 };
 use crate::channel::Domain;
 use serde::Deserialize;
@@ -195,6 +195,7 @@ pub struct CouplingFile {
     pub max_retries: Option<i64>,
     pub sampling: Option<Sampling>,
     pub spreading: Option<Spreading>,
+    pub kink_correction: Option<KinkCorrection>,
     pub predictor: Option<Predictor>,
 }
 

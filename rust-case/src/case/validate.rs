@@ -8,7 +8,8 @@ use super::error::{CaseError, CaseErrorKind};
 use super::file::{CapsuleFile, CaseFile, CouplingFile, FlowFile, FluidFile, OutputFile};
 use super::{
     Capsule, Case, Coupling, CouplingScheme, Discretisation, Flow, Fluid, Inertia, InitialFlow,
-    MembraneLaw, MeshSpec, Output, Predictor, Sampling, Spreading, Time, TimeScheme, ViscousForm,
+    KinkCorrection, MembraneLaw, MeshSpec, Output, Predictor, Sampling, Spreading, Time,
+    TimeScheme, ViscousForm,
 };
 use crate::channel::Channel;
 use std::path::{Path, PathBuf};
@@ -409,6 +410,31 @@ fn coupling(c: &Checker, f: &CouplingFile, discretisation: Discretisation) -> Ch
             "a relaxation factor in (0, 1]",
         ));
     }
+    // The stream function needs an element whose cells conserve mass (Q2–P1disc).
+    let sampling = f
+        .sampling
+        .unwrap_or(if discretisation == Discretisation::Q2P1disc {
+            Sampling::StreamFunction
+        } else {
+            Sampling::Basis
+        });
+    let spreading = f.spreading.unwrap_or(Spreading::Adjoint);
+    let kink_correction = f.kink_correction.unwrap_or(KinkCorrection::None);
+    if kink_correction == KinkCorrection::Local
+        && (sampling, spreading) != (Sampling::StreamFunction, Spreading::Adjoint)
+    {
+        return Err(c.invalid(
+            "coupling.kink_correction",
+            "\"local\"".into(),
+            format!(
+                "\"none\" with sampling = \"{}\" and spreading = \"{}\": the local \
+                 correction is calibrated for sampling = \"stream-function\" with spreading = \
+                 \"adjoint\" only",
+                sampling.name(),
+                spreading.name()
+            ),
+        ));
+    }
     Ok(Coupling {
         scheme: f.scheme.unwrap_or(CouplingScheme::IqnImvj),
         tolerance: c.positive(
@@ -440,15 +466,9 @@ fn coupling(c: &Checker, f: &CouplingFile, discretisation: Discretisation) -> Ch
             0,
             "dt halvings of a step that does not converge",
         )?,
-        // The stream function needs an element whose cells conserve mass (Q2–P1disc).
-        sampling: f
-            .sampling
-            .unwrap_or(if discretisation == Discretisation::Q2P1disc {
-                Sampling::StreamFunction
-            } else {
-                Sampling::Basis
-            }),
-        spreading: f.spreading.unwrap_or(Spreading::Adjoint),
+        sampling,
+        spreading,
+        kink_correction,
         predictor: f.predictor.unwrap_or(Predictor::ConstantVelocity),
     })
 }

@@ -1,0 +1,150 @@
+//! The kink correction (`coupling.kink_correction = "local"`, capsule-coupling's `kink`
+//! module) on the fixed half circle of `rust-fluid/examples/interface_order.rs` under its
+//! smooth tangential load, against the kink-free reference (the kink taken out of the unknown
+//! exactly, order 3–4, on ny = 36; independent of the local correction).
+//!
+//! - The calibrated coefficient is what the circle measures: the least-squares `c` of the
+//!   tangential errors on ny = 9 and 18 within 5 % of `kink::COEFFICIENT` (a factor or a
+//!   `h_n` that were wrong would move it far more).
+//! - The correction, applied to the sampled velocity as the coupling applies it (the level's
+//!   own nodes and nodal forces, through `KinkCorrection::velocity`), cuts the modal error of
+//!   the load's mode `⟨U·τ, sin 2θ⟩` by at least 20 on both meshes (−18 % → −0.36 % on ny = 9,
+//!   −8.9 % → +0.05 % on ny = 18) and the RMS tangential error by at least 3 (6.1 and 4.6); a
+//!   wrong sign would double them, a factor 2 in `c` flip the modal error's sign at full size.
+
+#[allow(dead_code)]
+#[path = "../../rust-fluid/examples/interface_order.rs"]
+mod example;
+
+use capsule_case::case::{MeshSpec, Sampling, Spreading};
+use capsule_case::mesh::QuadMesh;
+use capsule_case::Channel;
+use capsule_coupling::kink::{KinkCorrection, COEFFICIENT};
+use capsule_membrane::RingKind;
+use example::{load_velocity, Load, COARSE_SEGMENTS};
+use nalgebra::Vector2;
+use std::f64::consts::PI;
+
+const RADIUS: f64 = 0.2e-3;
+const X0: f64 = 0.75e-3;
+/// The example's load amplitude and viscosity (N/m², Pa·s).
+const AMPLITUDE: f64 = 1e-3;
+const VISCOSITY: f64 = 1e-3;
+
+/// The correction's velocity at the coarse nodes, computed on level `level`'s own nodes and
+/// nodal forces (`f = A sin 2θ τ` lumped as `F_k = f(θ_k)Δs_k`, as in the example).
+fn correction(level: usize) -> Vec<Vector2<f64>> {
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+    let ny = 9usize << level;
+    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 9 * ny, ny });
+    let segments = COARSE_SEGMENTS << level;
+    let ds = PI * RADIUS / segments as f64;
+    let theta = |k: usize| PI * k as f64 / segments as f64;
+    let x: Vec<_> = (0..=segments)
+        .map(|k| Vector2::new(X0 + RADIUS * theta(k).cos(), RADIUS * theta(k).sin()))
+        .collect();
+    let f: Vec<_> = (0..=segments)
+        .map(|k| {
+            let th = theta(k);
+            let w = if k == 0 || k == segments {
+                0.5 * ds
+            } else {
+                ds
+            };
+            Vector2::new(-th.sin(), th.cos()) * (w * AMPLITUDE * (2.0 * th).sin())
+        })
+        .collect();
+    let kink = KinkCorrection::new(mesh, VISCOSITY, vec![(0..segments + 1, RingKind::Half)]);
+    let du = kink.velocity(&x, &f);
+    (0..=COARSE_SEGMENTS).map(|k| du[k << level]).collect()
+}
+
+struct Errors {
+    /// Least-squares `c` of the uncorrected tangential errors.
+    coefficient: f64,
+    /// Modal error `⟨(U − U_ref)·τ, sin 2θ⟩ / ⟨U_ref·τ, sin 2θ⟩`, uncorrected and corrected.
+    modal: (f64, f64),
+    /// RMS tangential error over the interior nodes, uncorrected and corrected (m/s).
+    rms: (f64, f64),
+}
+
+fn errors(level: usize, reference: &[[f64; 2]]) -> Errors {
+    let u = load_velocity(
+        Sampling::StreamFunction,
+        Spreading::Adjoint,
+        Load::Tangential,
+        level,
+    );
+    let du = correction(level);
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+    let ny = 9usize << level;
+    let (mut eq, mut qq) = (0.0, 0.0);
+    let (mut m0, mut m1, mut mref) = (0.0, 0.0, 0.0);
+    let (mut r0, mut r1) = (0.0, 0.0);
+    for k in 1..COARSE_SEGMENTS {
+        let th = PI * k as f64 / COARSE_SEGMENTS as f64;
+        let tau = |v: [f64; 2]| -th.sin() * v[0] + th.cos() * v[1];
+        let e0 = tau(u[k]) - tau(reference[k]);
+        let e1 = e0 + tau([du[k].x, du[k].y]);
+        let (x, s) = (X0 + RADIUS * th.cos(), (2.0 * th).sin());
+        let hx = 4.5e-3 / (9 * ny) as f64;
+        let hy = channel.height(x) / ny as f64;
+        let q = (th.cos() * hx).hypot(th.sin() * hy) * AMPLITUDE * s / VISCOSITY;
+        if s.abs() >= 0.2 {
+            eq += e0 * q;
+            qq += q * q;
+        }
+        m0 += e0 * s;
+        m1 += e1 * s;
+        mref += tau(reference[k]) * s;
+        r0 += e0 * e0;
+        r1 += e1 * e1;
+    }
+    let n = (COARSE_SEGMENTS - 1) as f64;
+    Errors {
+        coefficient: -eq / qq,
+        modal: (m0 / mref, m1 / mref),
+        rms: ((r0 / n).sqrt(), (r1 / n).sqrt()),
+    }
+}
+
+#[test]
+fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed_circle() {
+    let reference = load_velocity(
+        Sampling::StreamFunction,
+        Spreading::Adjoint,
+        Load::TangentialCorrected,
+        2,
+    );
+    for level in 0..2 {
+        let e = errors(level, &reference);
+        println!(
+            "ny = {}: c = {:.4} (kink::COEFFICIENT {COEFFICIENT}); modal error {:+.3e} → {:+.3e}; \
+             RMS tangential error {:.3e} → {:.3e} m/s",
+            9 << level,
+            e.coefficient,
+            e.modal.0,
+            e.modal.1,
+            e.rms.0,
+            e.rms.1
+        );
+        assert!(
+            (e.coefficient / COEFFICIENT - 1.0).abs() < 0.05,
+            "ny = {}: the circle's c {:.4} against the code's {COEFFICIENT}",
+            9 << level,
+            e.coefficient
+        );
+        assert!(
+            e.modal.1.abs() * 20.0 < e.modal.0.abs(),
+            "modal error {:+.3e} → {:+.3e}",
+            e.modal.0,
+            e.modal.1
+        );
+        assert!(
+            e.rms.1 * 3.0 < e.rms.0,
+            "RMS {:.3e} → {:.3e}",
+            e.rms.0,
+            e.rms.1
+        );
+    }
+}

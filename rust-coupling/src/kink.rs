@@ -1,0 +1,321 @@
+//! The membrane's tangential self-mobility: a local correction of the sampled membrane
+//! velocity for the kink a tangential load puts in the velocity (`coupling.kink_correction =
+//! "local"`; docs/PHYSICS.md §7, docs/STUDIES.md §3, "A local correction of the kink").
+//!
+//! **Why.** Across a membrane carrying the line load `f` (Eq. 18's nodal forces over their
+//! lengths) the Stokes jump conditions are `[p] = f_n` and `μ[∂u/∂n] = −f_τ τ`: the normal part
+//! makes the pressure jump and leaves the velocity C¹, the tangential part puts a kink in the
+//! tangential velocity, whose peak is on the membrane. The immersed boundary (the adjoint pair
+//! of the stream-function sampling, Eq. 11's `U = u(X)`) spreads the load over a few cells and
+//! samples the velocity over the same width, so it sees the kinked profile averaged over that
+//! width: in the 1-D picture `u_τ(s) = U − (f_τ/2μ)|s|` near the membrane (s the normal
+//! distance), the sample is low by `(f_τ/2μ)·E|s|`, E the mean over the transfer's kernel. The
+//! membrane's velocity is first order wrong in the cell size under a tangential load, while a
+//! normal load gives second order (docs/STUDIES.md §3, "Where the first order comes from").
+//!
+//! **The correction** adds that missing local part, a positive tangential self-mobility:
+//!
+//! ```text
+//! U_k += τ_k · (W D W g)_k,   g_k = F_k·τ_k,   D_k = c·h_n,k / (μ·Δs_k),
+//! ```
+//!
+//! - `τ_k` the unit central chord `(X_{k+1} − X_{k−1})/|…|`, `Δs_k` the mean of the node's two
+//!   segment lengths (so `g_k/Δs_k` is the load density `f_τ`);
+//! - `h_n,k = √((n_x Δx)² + (n_y Δy)²)` the cell size along the membrane's normal `n`, with
+//!   `Δx = L/nx` and `Δy = H(x)/ny` the local cell (the stream function's own map,
+//!   `x = ξL/nx`, `y = ηH(x)/ny`);
+//! - `c` = [`COEFFICIENT`], measured once on a fixed circle under a smooth tangential load
+//!   against a kink-free reference (`rust-fluid/examples/tangential_mobility.rs`; independent
+//!   of every coupled run it corrects);
+//! - `W` the symmetric binomial filter `(¼, ½, ¼)` along the ring (periodic on a closed ring;
+//!   on a half ring the end nodes on the axis take no correction, their `f_τ` is zero by
+//!   symmetry). `W` leaves the resolved modes alone (`1 − (kΔs)²/4`) and removes the
+//!   node-to-node mode, which the fluid cannot resolve: without it the correction's flat
+//!   response would dominate there and the coupling would need more iterations the finer the
+//!   mesh (docs/STUDIES.md §3).
+//!
+//! **What it keeps.** The added velocity is along the chord, so the polygon's area rate
+//! `dA/dt = ½ Σ_k U_k × (X_{k+1} − X_{k−1})` is unchanged exactly: the stream function's area
+//! conservation stands. The operator `M = T W D W Tᵀ` is symmetric positive semi-definite, so
+//! the membrane's power is `Σ F·U = b·u + gᵀWDWg ≥ b·u`: the correction only dissipates, and
+//! implicit coupling stays energy-stable. It lives here, in the coupling, so both fluids get
+//! the same membrane velocity and `capsule cross-check` still compares like with like.
+//!
+//! **What it is not.** A local model with one calibrated coefficient: per node, the fixed
+//! circle's first-order error scatters by ±25 % around `c` (it depends on the normal's angle to
+//! the grid and on where the node sits in its cell), so the correction removes the mean of the
+//! first-order term, not all of it. It is calibrated for the stream-function sampling with
+//! adjoint spreading only; the case validation refuses other transfers.
+
+use capsule_case::mesh::QuadMesh;
+use capsule_membrane::RingKind;
+use nalgebra::Vector2;
+use std::ops::Range;
+
+/// `c`, the tangential self-mobility of the stream-function transfer in units of
+/// `h_n·f_τ/μ`: the least-squares fit of the fixed circle's tangential errors on its two
+/// finest levels, ny = 36 and 72 (0.0783 and 0.0789; 0.0803 and 0.0786 on ny = 9 and 18; the
+/// per-node ratios scatter by ±0.021 around a mean of 0.085–0.088),
+/// `cargo run --release -p capsule-fluid --example tangential_mobility`.
+pub const COEFFICIENT: f64 = 0.079;
+
+/// The correction for one case: its mesh, viscosity and rings.
+#[derive(Clone, Debug)]
+pub struct KinkCorrection {
+    coefficient: f64,
+    viscosity: f64,
+    /// `Δx = L/nx`.
+    dx: f64,
+    mesh: QuadMesh,
+    /// Each ring's slice of the concatenated nodes, and whether it is closed.
+    rings: Vec<(Range<usize>, RingKind)>,
+}
+
+impl KinkCorrection {
+    /// The correction with the calibrated [`COEFFICIENT`] on `mesh`, for a fluid of
+    /// viscosity `viscosity` (Pa·s) and membranes laid out as `rings`.
+    pub fn new(mesh: QuadMesh, viscosity: f64, rings: Vec<(Range<usize>, RingKind)>) -> Self {
+        Self::with_coefficient(COEFFICIENT, mesh, viscosity, rings)
+    }
+
+    /// The same with another coefficient (for the calibration's studies).
+    pub fn with_coefficient(
+        coefficient: f64,
+        mesh: QuadMesh,
+        viscosity: f64,
+        rings: Vec<(Range<usize>, RingKind)>,
+    ) -> Self {
+        let dx = mesh.channel.length / mesh.nx as f64;
+        KinkCorrection {
+            coefficient,
+            viscosity,
+            dx,
+            mesh,
+            rings,
+        }
+    }
+
+    /// The cell size along the unit normal `n` at `x` (m).
+    fn normal_cell_size(&self, x: &Vector2<f64>, n: &Vector2<f64>) -> f64 {
+        let dy = self.mesh.channel.height(x.x) / self.mesh.ny as f64;
+        (n.x * self.dx).hypot(n.y * dy)
+    }
+
+    /// The velocity the correction adds at positions `x` under nodal forces `f` (N/m).
+    pub fn velocity(&self, x: &[Vector2<f64>], f: &[Vector2<f64>]) -> Vec<Vector2<f64>> {
+        let mut du = vec![Vector2::zeros(); x.len()];
+        for (range, kind) in &self.rings {
+            let (xs, fs) = (&x[range.clone()], &f[range.clone()]);
+            let closed = *kind == RingKind::Closed;
+            let n = xs.len();
+            // Nodes that take a correction and their neighbours (periodic when closed).
+            let active: Vec<usize> = if closed {
+                (0..n).collect()
+            } else {
+                (1..n.saturating_sub(1)).collect()
+            };
+            let prev = |k: usize| if k == 0 { n - 1 } else { k - 1 };
+            let next = |k: usize| if k + 1 == n { 0 } else { k + 1 };
+            let mut tau = vec![Vector2::zeros(); n];
+            let mut d = vec![0.0; n];
+            let mut g = vec![0.0; n];
+            for &k in &active {
+                let (a, b) = (xs[prev(k)], xs[next(k)]);
+                let chord = b - a;
+                let length = chord.norm();
+                if length == 0.0 {
+                    continue;
+                }
+                tau[k] = chord / length;
+                let ds = 0.5 * ((xs[k] - a).norm() + (b - xs[k]).norm());
+                let normal = Vector2::new(-tau[k].y, tau[k].x);
+                d[k] = self.coefficient * self.normal_cell_size(&xs[k], &normal)
+                    / (self.viscosity * ds);
+                g[k] = fs[k].dot(&tau[k]);
+            }
+            let g = filter(
+                &filter(&g, closed)
+                    .iter()
+                    .zip(&d)
+                    .map(|(g, d)| g * d)
+                    .collect::<Vec<_>>(),
+                closed,
+            );
+            for &k in &active {
+                du[range.start + k] = tau[k] * g[k];
+            }
+        }
+        du
+    }
+
+    /// `u += ` [`KinkCorrection::velocity`].
+    pub fn correct(&self, x: &[Vector2<f64>], f: &[Vector2<f64>], u: &mut [Vector2<f64>]) {
+        for (u, du) in u.iter_mut().zip(self.velocity(x, f)) {
+            *u += du;
+        }
+    }
+}
+
+/// The binomial filter `(¼, ½, ¼)` along a ring: periodic when closed; on a half ring the ends
+/// are held at zero (values there are zero on entry), which keeps the filter symmetric.
+fn filter(g: &[f64], closed: bool) -> Vec<f64> {
+    let n = g.len();
+    if n < 3 {
+        return vec![0.0; n];
+    }
+    let mut out = vec![0.0; n];
+    for k in 0..n {
+        let (p, q) = match (k, closed) {
+            (0, false) => continue,
+            (k, false) if k + 1 == n => continue,
+            (0, true) => (n - 1, 1),
+            (k, true) if k + 1 == n => (k - 1, 0),
+            (k, _) => (k - 1, k + 1),
+        };
+        out[k] = 0.25 * g[p] + 0.5 * g[k] + 0.25 * g[q];
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use capsule_case::case::MeshSpec;
+    use capsule_case::Channel;
+    use std::f64::consts::PI;
+
+    fn mesh() -> QuadMesh {
+        let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+        QuadMesh::channel(&channel, &MeshSpec { nx: 81, ny: 9 })
+    }
+
+    /// A wobbly closed ring or half ring of `n` nodes and forces of both kinds on it.
+    fn ring(n: usize, closed: bool) -> (Vec<Vector2<f64>>, Vec<Vector2<f64>>) {
+        let span = if closed { 2.0 * PI } else { PI };
+        let segments = if closed { n } else { n - 1 };
+        let x: Vec<_> = (0..n)
+            .map(|k| {
+                let th = span * k as f64 / segments as f64;
+                let r = 0.2e-3 * (1.0 + 0.1 * (3.0 * th).cos());
+                Vector2::new(1.0e-3 + r * th.cos(), r * th.sin())
+            })
+            .collect();
+        let f: Vec<_> = (0..n)
+            .map(|k| {
+                let s = k as f64;
+                Vector2::new(1e-6 * (1.3 * s).sin(), 1e-6 * (0.7 * s + 0.4).cos())
+            })
+            .collect();
+        (x, f)
+    }
+
+    fn correction(n: usize, closed: bool) -> KinkCorrection {
+        let kind = if closed {
+            RingKind::Closed
+        } else {
+            RingKind::Half
+        };
+        KinkCorrection::new(mesh(), 1e-3, vec![(0..n, kind)])
+    }
+
+    #[test]
+    fn the_added_velocity_keeps_the_polygon_area_rate() {
+        for closed in [true, false] {
+            let n = 41;
+            let (x, f) = ring(n, closed);
+            let du = correction(n, closed).velocity(&x, &f);
+            // dA/dt = ½ Σ U_k × (X_{k+1} − X_{k−1}); a half ring's ends move along the axis.
+            let range = if closed { 0..n } else { 1..n - 1 };
+            let mut rate = 0.0;
+            let mut scale = 0.0;
+            for k in range {
+                let chord = x[(k + 1) % n] - x[(k + n - 1) % n];
+                rate += 0.5 * (du[k].x * chord.y - du[k].y * chord.x);
+                scale += 0.5 * du[k].norm() * chord.norm();
+            }
+            assert!(scale > 0.0);
+            assert!(
+                rate.abs() <= 1e-13 * scale,
+                "closed {closed}: {rate:e} of {scale:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_correction_is_symmetric_and_dissipative() {
+        for closed in [true, false] {
+            let n = 41;
+            let (x, f) = ring(n, closed);
+            let c = correction(n, closed);
+            let g: Vec<_> = f.iter().map(|v| Vector2::new(v.y, -0.5 * v.x)).collect();
+            let dot = |a: &[Vector2<f64>], b: &[Vector2<f64>]| -> f64 {
+                a.iter().zip(b).map(|(a, b)| a.dot(b)).sum()
+            };
+            let (mf, mg) = (c.velocity(&x, &f), c.velocity(&x, &g));
+            let (fmg, gmf) = (dot(&f, &mg), dot(&g, &mf));
+            assert!((fmg - gmf).abs() <= 1e-12 * fmg.abs().max(gmf.abs()));
+            for h in [&f, &g] {
+                assert!(dot(h, &c.velocity(&x, h)) > 0.0);
+            }
+            // A half ring's end nodes take nothing.
+            if !closed {
+                assert_eq!(mf[0], Vector2::zeros());
+                assert_eq!(mf[n - 1], Vector2::zeros());
+            }
+        }
+    }
+
+    #[test]
+    fn a_normal_load_takes_no_correction() {
+        let n = 41;
+        let (x, _) = ring(n, true);
+        let f: Vec<_> = (0..n)
+            .map(|k| {
+                let chord = x[(k + 1) % n] - x[(k + n - 1) % n];
+                Vector2::new(-chord.y, chord.x) * (k as f64).sin()
+            })
+            .collect();
+        let c = correction(n, true);
+        let du = c.velocity(&x, &f);
+        // The same forces turned along the chord: the scale of the correction.
+        let along: Vec<_> = f.iter().map(|v| Vector2::new(v.y, -v.x)).collect();
+        let scale = c
+            .velocity(&x, &along)
+            .iter()
+            .map(|v| v.norm())
+            .fold(0.0, f64::max);
+        let worst = du.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        assert!(
+            scale > 0.0 && worst <= 1e-13 * scale,
+            "{worst:e} of {scale:e}"
+        );
+    }
+
+    /// On a circle under the smooth load `f_τ = A sin 2θ` the added tangential velocity is
+    /// `c·h_n·f_τ/μ` up to the filter's `(1 − (kΔs)²/4)²` on mode 2: sign, factor, units.
+    #[test]
+    fn a_smooth_tangential_load_gets_c_h_f_over_mu() {
+        let n = 800;
+        let (radius, amplitude, mu) = (0.2e-3, 1e-3, 1e-3);
+        let ds = 2.0 * PI * radius / n as f64;
+        let theta = |k: usize| 2.0 * PI * k as f64 / n as f64;
+        let x: Vec<_> = (0..n)
+            .map(|k| Vector2::new(1.0e-3 + radius * theta(k).cos(), radius * theta(k).sin()))
+            .collect();
+        let tau = |k: usize| Vector2::new(-theta(k).sin(), theta(k).cos());
+        let f: Vec<_> = (0..n)
+            .map(|k| tau(k) * amplitude * (2.0 * theta(k)).sin() * ds)
+            .collect();
+        let c = correction(n, true);
+        let du = c.velocity(&x, &f);
+        let mut worst = 0.0_f64;
+        for k in 0..n {
+            let normal = Vector2::new(theta(k).cos(), theta(k).sin());
+            let h = c.normal_cell_size(&x[k], &normal);
+            let expected = COEFFICIENT * h * amplitude * (2.0 * theta(k)).sin() / mu;
+            worst = worst.max((du[k].dot(&tau(k)) - expected).abs());
+        }
+        let scale = COEFFICIENT * 0.2e-3 * amplitude / mu;
+        assert!(worst < 2e-3 * scale, "worst {worst:e} of {scale:e}");
+    }
+}
