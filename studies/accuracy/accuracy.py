@@ -49,6 +49,12 @@ SERIES = {
     # The base: stream-function sampling, adjoint spreading, IQN-IMVJ (the defaults).
     "mesh": [(f"mesh={nx}x{ny}_pts={pts}", {"mesh.nx": nx, "mesh.ny": ny, "capsule.points": pts})
              for nx, ny, pts in MESHES],
+    # The base with the local kink correction (docs/STUDIES.md §3, "A local correction of the
+    # kink"): judged against the references of the other series, never part of them.
+    "kink": [(f"kink_mesh={nx}x{ny}_pts={pts}", {"coupling.kink_correction": "local",
+                                                 "mesh.nx": nx, "mesh.ny": ny,
+                                                 "capsule.points": pts})
+             for nx, ny, pts in MESHES],
     # The same meshes with the basis sampling: the independent series of the space reference.
     "basis": [(f"basis_mesh={nx}x{ny}_pts={pts}", dict(BASIS, **{"mesh.nx": nx, "mesh.ny": ny,
                                                                  "capsule.points": pts}))
@@ -119,7 +125,8 @@ def run(args):
     records = json.loads(path.read_text()) if path.is_file() else []
     done = {r["run"]: r for r in records if r["class"] in ("converged", "recovered")}
     todo = [(series, rid, dict(ov, **{"time.end": END_S}))
-            for series, items in SERIES.items() if series.startswith(args.only)
+            for series, items in SERIES.items()
+            if any(series.startswith(only) for only in args.only.split(","))
             for rid, ov in items if rid not in done or args.force]
 
     def one(item):
@@ -281,8 +288,23 @@ def report(args):
     records = [r for r in records if r.get("series") != "coupling"]
     mesh, basis, dts = series["mesh"], series["basis"], series["dt"]
     lines = []
-    ref_space, ref_unc, ref_lines = space_reference(basis, mesh)
-    lines += ref_lines
+    if args.reference:
+        # A reference measured elsewhere (e.g. the basis series of an earlier study, whose
+        # 486×54 run alone takes most of an hour), stated with its own uncertainty.
+        ref_space, ref_unc = args.reference
+        if basis:
+            print("report: --reference given, the basis series here is not used for it",
+                  file=sys.stderr)
+        lines.append(f"**Space reference** (stated, `--reference`): {ref_space:.6f} Pa, "
+                     f"uncertainty {ref_unc:.1e} (relative).")
+        own = gci(mesh)
+        if own:
+            lines.append(f"The stream-function series' own Richardson extrapolate (three "
+                         f"finest): {own[0]:.6f} Pa, observed order {own[1]:.2f}, GCI "
+                         f"{own[2]:.1e}.")
+    else:
+        ref_space, ref_unc, ref_lines = space_reference(basis, mesh)
+        lines += ref_lines
     # The old recipe, for comparison: the mean of a basis run and an area-corrected one.
     records += pairs(basis, series["area_correction"])
     ref_time = math.nan
@@ -407,7 +429,7 @@ def plot(records, ref_unc, path, load):
         if not rs:
             continue
         ax.loglog([r["wall_time_s"] for r in rs], [max(r["rel_error"], 1e-7) for r in rs],
-                  markers[s], ls="-" if s in ("mesh", "dt", "pair mean") else "", label=s)
+                  markers[s], ls="-" if s in ("mesh", "kink", "dt", "pair mean") else "", label=s)
         for r in rs:
             ov = r["overrides"]
             label = (f"{ov['mesh.nx']}×{ov['mesh.ny']}" if "mesh.nx" in ov
@@ -436,7 +458,8 @@ def main(argv=None):
     r.add_argument("--capsule", default="target/release/capsule")
     r.add_argument("--base", default="cases/studies/fig3_coarse_study.toml")
     r.add_argument("--out", default="results/accuracy")
-    r.add_argument("--only", default="", help="run only the series whose name starts with this")
+    r.add_argument("--only", default="",
+                   help="run only the series whose name starts with this (several: comma-separated)")
     r.add_argument("--force", action="store_true")
     r.add_argument("--timeout", type=float, default=1800.0)
     r.add_argument("--jobs", type=int, default=1)
@@ -449,6 +472,9 @@ def main(argv=None):
     p.add_argument("--figure", default="")
     p.add_argument("--table", default="")
     p.add_argument("--load", default="")
+    p.add_argument("--reference", type=float, nargs=2, metavar=("PA", "UNCERTAINTY"),
+                   help="the space reference and its relative uncertainty, measured elsewhere "
+                        "(instead of the basis series' Richardson limit)")
     args = ap.parse_args(argv)
     return {"run": run, "adopt": adopt, "report": report}[args.cmd](args)
 
