@@ -212,7 +212,10 @@ fn full_single_phase_is_meshed_full_and_in_the_resolved_json() {
     let json: serde_json::Value =
         serde_json::from_str(&capsule_case::case::resolved::Resolved::new(&case).to_json())
             .unwrap();
-    assert_eq!(json["schema_version"], 4);
+    assert_eq!(
+        json["schema_version"],
+        capsule_case::case::resolved::SCHEMA_VERSION
+    );
     assert_eq!(json["channel"]["domain"], "full");
     assert_eq!(json["derived"]["domain"], "full");
     assert_eq!(json["derived"]["domain_reason"], "as set in the case file");

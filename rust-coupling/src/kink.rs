@@ -291,6 +291,35 @@ mod tests {
         );
     }
 
+    /// The node-to-node mode, which the fluid cannot resolve, takes no correction: the filter
+    /// `W` removes it (without `W` it would get the full `c h_n f_τ/μ`).
+    #[test]
+    fn the_node_to_node_mode_takes_no_correction() {
+        let n = 200;
+        let theta = |k: usize| 2.0 * PI * k as f64 / n as f64;
+        let x: Vec<_> = (0..n)
+            .map(|k| Vector2::new(1.0e-3 + 0.2e-3 * theta(k).cos(), 0.2e-3 * theta(k).sin()))
+            .collect();
+        let tau = |k: usize| Vector2::new(-theta(k).sin(), theta(k).cos());
+        let sign = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 };
+        let zigzag: Vec<_> = (0..n).map(|k| tau(k) * (1e-9 * sign(k))).collect();
+        let smooth: Vec<_> = (0..n).map(|k| tau(k) * 1e-9).collect();
+        let c = correction(n, true);
+        let peak = |f: &[Vector2<f64>]| {
+            c.velocity(&x, f)
+                .iter()
+                .map(|v| v.norm())
+                .fold(0.0, f64::max)
+        };
+        // W acts on g before D: the zigzag is gone before h_n can mix it into other modes.
+        assert!(
+            peak(&zigzag) < 1e-12 * peak(&smooth),
+            "{:e} vs {:e}",
+            peak(&zigzag),
+            peak(&smooth)
+        );
+    }
+
     /// On a circle under the smooth load `f_τ = A sin 2θ` the added tangential velocity is
     /// `c·h_n·f_τ/μ` up to the filter's `(1 − (kΔs)²/4)²` on mode 2: sign, factor, units.
     #[test]
