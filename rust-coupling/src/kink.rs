@@ -301,7 +301,7 @@ mod tests {
             .map(|k| Vector2::new(1.0e-3 + 0.2e-3 * theta(k).cos(), 0.2e-3 * theta(k).sin()))
             .collect();
         let tau = |k: usize| Vector2::new(-theta(k).sin(), theta(k).cos());
-        let sign = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = |k: usize| [1.0, -1.0][k % 2];
         let zigzag: Vec<_> = (0..n).map(|k| tau(k) * (1e-9 * sign(k))).collect();
         let smooth: Vec<_> = (0..n).map(|k| tau(k) * 1e-9).collect();
         let c = correction(n, true);
