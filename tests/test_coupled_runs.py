@@ -208,24 +208,28 @@ def passed_cross_check(capsule_bin, private_tmp, case, out):
     return report, {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
 
 
-def test_cross_check_with_the_kink_correction(capsule_bin, private_tmp, tmp_path):
+@pytest.mark.parametrize("name, shift", [("fig3_coarse", -1.9e-3), ("capsule_full", -1.4e-3)])
+def test_cross_check_with_the_kink_correction(capsule_bin, private_tmp, tmp_path, name, shift):
     """``coupling.kink_correction = "local"`` lives in the coupling, so both fluids get the
-    same corrected membrane velocity: the cross-check passes at its tolerances while the
-    correction moves the CI case's final ΔP by about −0.19 % (a thousand times the
-    tolerance) against the uncorrected run."""
-    case = write_case(tmp_path / "kink.toml", append='\n[coupling]\nkink_correction = "local"\n')
+    same corrected membrane velocity, on a half ring (the CI case) and on a closed one (the
+    full-channel CI case): the cross-check passes at its tolerances while the correction moves
+    the final ΔP by ``shift`` (−0.19 %, −0.14 %: a thousand times the tolerance) against the
+    uncorrected run."""
+    plain_case = REPO / "cases" / "ci" / f"{name}.toml"
+    case = tmp_path / "kink.toml"
+    case.write_text(plain_case.read_text() + '\n[coupling]\nkink_correction = "local"\n')
     out = tmp_path / "cc"
     report, got = passed_cross_check(capsule_bin, private_tmp, case, out)
     assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
     assert report["passed"]
     plain = tmp_path / "plain"
-    subprocess.run([capsule_bin, "run", CI_CASE, "--fluid", "rust", "--out", plain, "--quiet"],
+    subprocess.run([capsule_bin, "run", plain_case, "--fluid", "rust", "--out", plain, "--quiet"],
                    check=True, capture_output=True)
     p_plain = read_timeseries(plain)[-1]["inlet_pressure_pa"]
     for which in ("rust", "fenicsx"):
         assert read_summary(out / which)["settings"]["coupling"]["kink_correction"] == "local"
         p = read_timeseries(out / which)[-1]["inlet_pressure_pa"]
-        assert -3e-3 < p / p_plain - 1 < -1e-3, (which, p, p_plain)
+        assert abs(p / p_plain - 1 - shift) < 0.2 * abs(shift), (which, p, p_plain)
     assert_no_orphans(private_tmp)
 
 
