@@ -346,16 +346,17 @@ fn start_fresh(
 /// The case's coupling of `membrane` to the fluid: its scheme, the domain its positions are
 /// checked against, the kinematic time scheme and the kink correction.
 fn coupler(case: &Case, membrane: &MembraneSet) -> Coupler {
+    let mesh = case.quad_mesh();
     let kink = (case.coupling.kink_correction == KinkCorrection::Local).then(|| {
         let rings = membrane
             .ranges()
             .into_iter()
             .map(|r| (r, membrane.kind()))
             .collect();
-        kink::KinkCorrection::new(case.quad_mesh(), case.fluid.viscosity, rings)
+        kink::KinkCorrection::new(&mesh, case.fluid.viscosity, rings)
     });
     Coupler::new(case.coupling)
-        .with_domain(case.quad_mesh())
+        .with_domain(mesh)
         .with_time_scheme(case.fluid.time_scheme)
         .with_kink_correction(kink)
 }

@@ -54,7 +54,7 @@ fn correction(level: usize) -> Vec<Vector2<f64>> {
             Vector2::new(-th.sin(), th.cos()) * (w * AMPLITUDE * (2.0 * th).sin())
         })
         .collect();
-    let kink = KinkCorrection::new(mesh, VISCOSITY, vec![(0..segments + 1, RingKind::Half)]);
+    let kink = KinkCorrection::new(&mesh, VISCOSITY, vec![(0..segments + 1, RingKind::Half)]);
     let du = kink.velocity(&x, &f);
     (0..=COARSE_SEGMENTS).map(|k| du[k << level]).collect()
 }

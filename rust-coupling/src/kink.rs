@@ -48,6 +48,7 @@
 //! adjoint spreading only; the case validation refuses other transfers.
 
 use capsule_case::mesh::QuadMesh;
+use capsule_case::Channel;
 use capsule_membrane::RingKind;
 use nalgebra::Vector2;
 use std::ops::Range;
@@ -62,11 +63,12 @@ pub const COEFFICIENT: f64 = 0.079;
 /// The correction for one case: its mesh, viscosity and rings.
 #[derive(Clone, Debug)]
 pub struct KinkCorrection {
-    coefficient: f64,
     viscosity: f64,
     /// `Δx = L/nx`.
     dx: f64,
-    mesh: QuadMesh,
+    /// The mesh's channel (for `H(x)`) and its cells across, `ny` (`Δy = H(x)/ny`).
+    channel: Channel,
+    ny: usize,
     /// Each ring's slice of the concatenated nodes, and whether it is closed.
     rings: Vec<(Range<usize>, RingKind)>,
 }
@@ -74,30 +76,19 @@ pub struct KinkCorrection {
 impl KinkCorrection {
     /// The correction with the calibrated [`COEFFICIENT`] on `mesh`, for a fluid of
     /// viscosity `viscosity` (Pa·s) and membranes laid out as `rings`.
-    pub fn new(mesh: QuadMesh, viscosity: f64, rings: Vec<(Range<usize>, RingKind)>) -> Self {
-        Self::with_coefficient(COEFFICIENT, mesh, viscosity, rings)
-    }
-
-    /// The same with another coefficient (for the calibration's studies).
-    pub fn with_coefficient(
-        coefficient: f64,
-        mesh: QuadMesh,
-        viscosity: f64,
-        rings: Vec<(Range<usize>, RingKind)>,
-    ) -> Self {
-        let dx = mesh.channel.length / mesh.nx as f64;
+    pub fn new(mesh: &QuadMesh, viscosity: f64, rings: Vec<(Range<usize>, RingKind)>) -> Self {
         KinkCorrection {
-            coefficient,
             viscosity,
-            dx,
-            mesh,
+            dx: mesh.channel.length / mesh.nx as f64,
+            channel: mesh.channel.clone(),
+            ny: mesh.ny,
             rings,
         }
     }
 
     /// The cell size along the unit normal `n` at `x` (m).
     fn normal_cell_size(&self, x: &Vector2<f64>, n: &Vector2<f64>) -> f64 {
-        let dy = self.mesh.channel.height(x.x) / self.mesh.ny as f64;
+        let dy = self.channel.height(x.x) / self.ny as f64;
         (n.x * self.dx).hypot(n.y * dy)
     }
 
@@ -129,8 +120,7 @@ impl KinkCorrection {
                 tau[k] = chord / length;
                 let ds = 0.5 * ((xs[k] - a).norm() + (b - xs[k]).norm());
                 let normal = Vector2::new(-tau[k].y, tau[k].x);
-                d[k] = self.coefficient * self.normal_cell_size(&xs[k], &normal)
-                    / (self.viscosity * ds);
+                d[k] = COEFFICIENT * self.normal_cell_size(&xs[k], &normal) / (self.viscosity * ds);
                 g[k] = fs[k].dot(&tau[k]);
             }
             let g = filter(
@@ -215,7 +205,7 @@ mod tests {
         } else {
             RingKind::Half
         };
-        KinkCorrection::new(mesh(), 1e-3, vec![(0..n, kind)])
+        KinkCorrection::new(&mesh(), 1e-3, vec![(0..n, kind)])
     }
 
     #[test]
