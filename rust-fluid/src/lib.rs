@@ -34,6 +34,7 @@ pub mod points;
 pub mod quadrature;
 pub mod solver;
 pub mod space;
+pub mod single_layer;
 pub mod sparse;
 pub mod stream;
 pub mod transfer;
