@@ -216,6 +216,35 @@ impl Assembler {
         ConstrainedOperator { matrix, lift }
     }
 
+    /// The lift `A_{F,D} g_D` of `constraints`' values alone, for an operator already
+    /// factorised with the same fixed DOFs (new Dirichlet values, same matrix).
+    pub fn lift(&self, spec: &OperatorSpec, constraints: &Constraints) -> Vec<f64> {
+        let mut lift = vec![0.0; self.dofs.len()];
+        let mut local = [[0.0; 22]; 22];
+        let still = ([0.0; 9], [0.0; 9]);
+        for c in 0..self.cells() {
+            let (dofs, nloc) = self.cell_dofs(c);
+            if !dofs[..nloc].iter().any(|&d| constraints.fixed[d]) {
+                continue;
+            }
+            let data = CellData::new(&self.tables, &self.geometry, &self.dofs, c);
+            local::operator_matrix(&data, spec, &still, &mut local);
+            for r_loc in 0..nloc {
+                let r = dofs[r_loc];
+                if constraints.fixed[r] {
+                    continue;
+                }
+                for c_loc in 0..nloc {
+                    let col = dofs[c_loc];
+                    if constraints.fixed[col] {
+                        lift[r] += local[r_loc][c_loc] * constraints.values[col];
+                    }
+                }
+            }
+        }
+        lift
+    }
+
     /// The scalar Q2 mass matrix `M_ab = (N_a, N_b)̂` over the velocity nodes (unconstrained).
     pub fn velocity_mass(&self) -> CscMatrix {
         let nv = self.dofs.velocity_nodes;

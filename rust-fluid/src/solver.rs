@@ -10,6 +10,7 @@
 //! every step, is factorised (LU, symbolic part reused) once per step and kept for all the
 //! coupling iterations of that step; each coupling iteration is one back-solve.
 
+pub mod sharp;
 pub mod step;
 
 use crate::assembly::{Assembler, Constraints, Convection, OperatorSpec};
