@@ -5,6 +5,8 @@
 //!
 //! - `rust`: the in-process FEM solver ([`rust_fem::RustFem`]), recorded through
 //!   `Recording` with `--record`;
+//! - `sharp`: the sharp-interface reference ([`sharp::SharpStokes`]), quasi-steady Stokes
+//!   with the membrane's load held exactly on it, for the accuracy of the other two;
 //! - `fenicsx`: the FEniCSx server over ZeroMQ. Without an endpoint the server is started
 //!   here (`capsule_fenicsx::server_process`: a private ipc endpoint, its own process group,
 //!   torn down when the [`Fluid`] is closed or dropped), on the mesh of the run directory
@@ -16,6 +18,7 @@
 //!   check the mesh before the first step of every run.
 
 pub mod rust_fem;
+pub mod sharp;
 
 use capsule_case::case::Case;
 use capsule_case::mesh::{MeshChecksum, QuadMesh};
@@ -24,6 +27,7 @@ use capsule_coupling::fluid::{FluidError, FluidSolver};
 use capsule_fenicsx::server_process::{FenicsxServer, ServerError, ServerOptions};
 use capsule_fenicsx::{ClientOptions, Pid, ZmqFluid};
 use rust_fem::RustFem;
+use sharp::SharpStokes;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -35,6 +39,9 @@ pub enum FluidKind {
     Rust,
     /// The FEniCSx (dolfinx) server over ZeroMQ.
     Fenicsx,
+    /// The sharp-interface reference: quasi-steady Stokes with the membrane exact (the
+    /// single layer plus a smooth FE correction); cases with `fluid.inertia = "none"`.
+    Sharp,
 }
 
 impl FluidKind {
@@ -43,6 +50,7 @@ impl FluidKind {
         match self {
             FluidKind::Rust => "rust",
             FluidKind::Fenicsx => "fenicsx",
+            FluidKind::Sharp => "sharp",
         }
     }
 }
@@ -104,6 +112,8 @@ impl FluidChoice {
 pub enum FluidSetupError {
     #[error("{}: building the rust fluid: {cause}", case.display())]
     Rust { case: PathBuf, cause: FluidError },
+    #[error("building the sharp fluid: {cause}")]
+    Sharp { case: PathBuf, cause: FluidError },
     #[error("--record {}: {cause}", path.display())]
     Record { path: PathBuf, cause: FluidError },
     #[error("--np {0}: expected at least 1 process")]
@@ -156,6 +166,29 @@ impl Fluid {
                 })
             }
             FluidKind::Fenicsx => Self::open_fenicsx(case, run_dir, choice),
+            FluidKind::Sharp => {
+                let fluid = SharpStokes::new(case).map_err(|cause| FluidSetupError::Sharp {
+                    case: case.source.clone(),
+                    cause,
+                })?;
+                let solver: Box<dyn FluidSolver> = match &choice.record {
+                    Some(path) => {
+                        Box::new(Recording::create(fluid, path, case).map_err(|cause| {
+                            FluidSetupError::Record {
+                                path: path.clone(),
+                                cause,
+                            }
+                        })?)
+                    }
+                    None => Box::new(fluid),
+                };
+                Ok(Fluid {
+                    solver,
+                    server: None,
+                    description: "the sharp fluid".into(),
+                    log: None,
+                })
+            }
         }
     }
 

@@ -1,7 +1,9 @@
-//! `capsule run CASE [--fluid rust|fenicsx] [--out DIR] [--quiet] [--force]`: run a case with
+//! `capsule run CASE [--fluid rust|fenicsx|sharp] [--out DIR] [--quiet] [--force]`: run a case with
 //! a fluid solver (`capsule::run::run_case`) into its run directory.
 //!
 //! - `--fluid rust`: the in-process FEM solver (`fluid::rust_fem::RustFem`).
+//! - `--fluid sharp`: the sharp-interface reference (`fluids::sharp::SharpStokes`), for
+//!   quasi-steady Stokes cases; it refuses other cases before any step, naming the key.
 //! - `--fluid fenicsx`: the FEniCSx server over ZeroMQ at `--endpoint` (the `launch` script
 //!   starts it and passes `--endpoint`, `--fluid-pid`, `--fluid-log`; the mesh the server
 //!   reads is `--mesh-dir`, by default `OUT/mesh`, where `launch` writes it). Without

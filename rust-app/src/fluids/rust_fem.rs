@@ -19,7 +19,7 @@ pub struct RustFem {
     single_phase: Option<f64>,
 }
 
-fn convert(e: capsule_fluid::FluidError) -> FluidError {
+pub(crate) fn convert(e: capsule_fluid::FluidError) -> FluidError {
     match e {
         capsule_fluid::FluidError::PointOutside { x, y, .. } => FluidError::PointOutside { x, y },
         capsule_fluid::FluidError::Residual { .. }
