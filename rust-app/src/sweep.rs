@@ -7,7 +7,7 @@
 //! ```toml
 //! name = "fig4"                      # optional; default: the file's stem
 //! base = "../paper/fig3.toml"        # relative to the sweep file
-//! fluid = "rust"                     # optional: "rust" (default) | "fenicsx"
+//! fluid = "rust"                     # optional: "rust" (default) | "fenicsx" | "sharp"
 //!
 //! [grid]                             # dotted case keys → lists; their Cartesian product
 //! "capsule.capillary_number" = [0.02, 0.04, 0.06, 0.1, 0.2]
@@ -56,7 +56,7 @@ use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 
 /// The fluid solvers a sweep may ask `capsule run` for.
-pub const FLUIDS: [&str; 2] = ["rust", "fenicsx"];
+pub const FLUIDS: [&str; 3] = ["rust", "fenicsx", "sharp"];
 
 /// A parsed sweep file: the base case and the keys to vary and to set.
 #[derive(Clone, Debug)]
@@ -233,7 +233,7 @@ impl Sweep {
                 return Err(invalid(
                     "fluid",
                     other.to_string(),
-                    "\"rust\" or \"fenicsx\"",
+                    "\"rust\", \"fenicsx\" or \"sharp\"",
                 ))
             }
         };
