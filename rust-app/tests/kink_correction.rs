@@ -19,9 +19,9 @@ mod example;
 use capsule_case::case::{MeshSpec, Sampling, Spreading};
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
-use capsule_coupling::kink::{KinkCorrection, COEFFICIENT};
+use capsule_coupling::kink::{coefficient, KinkCorrection, COEFFICIENT};
 use capsule_membrane::RingKind;
-use example::{load_velocity, Load, COARSE_SEGMENTS};
+use example::{load_velocity, load_velocity_on, Load, COARSE_SEGMENTS};
 use nalgebra::Vector2;
 use std::f64::consts::PI;
 
@@ -33,10 +33,10 @@ const VISCOSITY: f64 = 1e-3;
 
 /// The correction's velocity at the coarse nodes, computed on level `level`'s own nodes and
 /// nodal forces (`f = A sin 2θ τ` lumped as `F_k = f(θ_k)Δs_k`, as in the example).
-fn correction(level: usize) -> Vec<Vector2<f64>> {
+fn correction(level: usize, nx_per_ny: usize) -> Vec<Vector2<f64>> {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
-    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 9 * ny, ny });
+    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: nx_per_ny * ny, ny });
     let segments = COARSE_SEGMENTS << level;
     let ds = PI * RADIUS / segments as f64;
     let theta = |k: usize| PI * k as f64 / segments as f64;
@@ -68,14 +68,15 @@ struct Errors {
     rms: (f64, f64),
 }
 
-fn errors(level: usize, reference: &[[f64; 2]]) -> Errors {
-    let u = load_velocity(
+fn errors(level: usize, nx_per_ny: usize, reference: &[[f64; 2]]) -> Errors {
+    let u = load_velocity_on(
         Sampling::StreamFunction,
         Spreading::Adjoint,
         Load::Tangential,
         level,
+        nx_per_ny,
     );
-    let du = correction(level);
+    let du = correction(level, nx_per_ny);
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
     let (mut eq, mut qq) = (0.0, 0.0);
@@ -87,7 +88,7 @@ fn errors(level: usize, reference: &[[f64; 2]]) -> Errors {
         let e0 = tau(u[k]) - tau(reference[k]);
         let e1 = e0 + tau([du[k].x, du[k].y]);
         let (x, s) = (X0 + RADIUS * th.cos(), (2.0 * th).sin());
-        let hx = 4.5e-3 / (9 * ny) as f64;
+        let hx = 4.5e-3 / (nx_per_ny * ny) as f64;
         let hy = channel.height(x) / ny as f64;
         let q = (th.cos() * hx).hypot(th.sin() * hy) * AMPLITUDE * s / VISCOSITY;
         if s.abs() >= 0.2 {
@@ -117,7 +118,7 @@ fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed
         2,
     );
     for level in 0..2 {
-        let e = errors(level, &reference);
+        let e = errors(level, 9, &reference);
         println!(
             "ny = {}: c = {:.4} (kink::COEFFICIENT {COEFFICIENT}); modal error {:+.3e} → {:+.3e}; \
              RMS tangential error {:.3e} → {:.3e} m/s",
@@ -146,5 +147,50 @@ fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed
             e.rms.0,
             e.rms.1
         );
+    }
+}
+
+/// On cells as flat as the throat's (`nx = 4·ny`: Δx/Δy = 2.62 at the circle's centre) the
+/// circle's `c` is the table's there, 11 % above the square cells' (so a constant `c`, or a
+/// table read at the wrong aspect, fails the 5 %), and the correction cuts the modal error of
+/// the load's mode by at least 20 (−36.5 % → −0.93 % on ny = 9, −17.7 % → +0.18 % on ny = 18)
+/// and the RMS tangential error by at least 3 (5.8 and 4.5).
+#[test]
+fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
+    let reference = load_velocity(
+        Sampling::StreamFunction,
+        Spreading::Adjoint,
+        Load::TangentialCorrected,
+        2,
+    );
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+    let aspect = (4.5e-3 / 4.0) / channel.height(X0);
+    let expected = coefficient(aspect);
+    assert!(expected > 1.05 * COEFFICIENT, "{expected}");
+    for level in 0..2 {
+        let e = errors(level, 4, &reference);
+        println!(
+            "ny = {}, nx = 4·ny (Δx/Δy = {aspect:.3}): c = {:.4} (kink::coefficient {expected:.4}); \
+             modal error {:+.3e} → {:+.3e}; RMS tangential error {:.3e} → {:.3e} m/s",
+            9 << level,
+            e.coefficient,
+            e.modal.0,
+            e.modal.1,
+            e.rms.0,
+            e.rms.1
+        );
+        assert!(
+            (e.coefficient / expected - 1.0).abs() < 0.05,
+            "ny = {}: the circle's c {:.4} against the code's {expected:.4}",
+            9 << level,
+            e.coefficient
+        );
+        assert!(
+            e.modal.1.abs() * 20.0 < e.modal.0.abs(),
+            "modal error {:+.3e} → {:+.3e}",
+            e.modal.0,
+            e.modal.1
+        );
+        assert!(e.rms.1 * 3.0 < e.rms.0, "RMS {:.3e} → {:.3e}", e.rms.0, e.rms.1);
     }
 }

@@ -24,9 +24,11 @@
 //! - `h_n,k = √((n_x Δx)² + (n_y Δy)²)` the cell size along the membrane's normal `n`, with
 //!   `Δx = L/nx` and `Δy = H(x)/ny` the local cell (the stream function's own map,
 //!   `x = ξL/nx`, `y = ηH(x)/ny`);
-//! - `c` = [`COEFFICIENT`], measured once on a fixed circle under a smooth tangential load
-//!   against a kink-free reference (`rust-fluid/examples/tangential_mobility.rs`; independent
-//!   of every coupled run it corrects);
+//! - `c` = [`coefficient`]`(Δx/Δy)`, measured once on a fixed circle under a smooth tangential
+//!   load against a kink-free reference, on cells of five shapes, `Δx/Δy` = 0.58 … 3.5
+//!   ([`ASPECT_CALIBRATION`]; `rust-fluid/examples/tangential_mobility.rs`; independent of
+//!   every coupled run it corrects). It is least near square cells (0.079) and 9 % more on
+//!   cells as flat as the throat's (`Δx/Δy` = 2.33 on the paper's `nx = 9·ny`);
 //! - `W` the symmetric binomial filter `(¼, ½, ¼)` along the ring (periodic on a closed ring;
 //!   on a half ring the end nodes on the axis take no correction, their `f_τ` is zero by
 //!   symmetry). `W` leaves the resolved modes alone (`1 − (kΔs)²/4`) and removes the
@@ -41,7 +43,7 @@
 //! implicit coupling stays energy-stable. It lives here, in the coupling, so both fluids get
 //! the same membrane velocity and `capsule cross-check` still compares like with like.
 //!
-//! **What it is not.** A local model with one calibrated coefficient: per node, the fixed
+//! **What it is not.** A local model with one calibrated coefficient per cell shape: per node, the fixed
 //! circle's first-order error scatters by ±25 % around `c` (it depends on the normal's angle to
 //! the grid and on where the node sits in its cell), so the correction removes the mean of the
 //! first-order term, not all of it. It is calibrated for the stream-function sampling with
@@ -53,12 +55,43 @@ use capsule_membrane::RingKind;
 use nalgebra::Vector2;
 use std::ops::Range;
 
-/// `c`, the tangential self-mobility of the stream-function transfer in units of
-/// `h_n·f_τ/μ`: the least-squares fit of the fixed circle's tangential errors on its two
+/// `c` on square cells, the tangential self-mobility of the stream-function transfer in units
+/// of `h_n·f_τ/μ`: the least-squares fit of the fixed circle's tangential errors on its two
 /// finest levels, ny = 36 and 72 (0.0783 and 0.0789; 0.0803 and 0.0786 on ny = 9 and 18; the
 /// per-node ratios scatter by ±0.021 around a mean of 0.085–0.088),
 /// `cargo run --release -p capsule-fluid --example tangential_mobility`.
 pub const COEFFICIENT: f64 = 0.079;
+
+/// `c` against the cells' aspect `r = Δx/Δy` at the circle's centre: `(r, c)`, each the mean of
+/// the least-squares fits on ny = 36 and 72 of the same circle on a mesh of `nx = k·ny` cells,
+/// `tangential_mobility -- --nx-per-ny k` for k = 18, 9, 6, 4, 3 (2026-12-22), so
+/// `r = (L/k)/H(x₀) = 10.50/k` (the circle sits at x₀ = 0.75 mm, where H = 0.4288 mm). The
+/// coarser levels ny = 9 and 18 agree within 3 %, except ny = 9 at the flattest (27×9 cells,
+/// 28 % low). The transfer's kernel is a tensor product in the cells' index coordinates, so
+/// its width along the normal is not `h_n` alone once the cells are not square: `c` grows
+/// with `|ln r|` either way from its least near square cells.
+pub const ASPECT_CALIBRATION: [(f64, f64); 5] = [
+    (0.583, 0.0836),
+    (1.166, COEFFICIENT),
+    (1.749, 0.0825),
+    (2.624, 0.0875),
+    (3.499, 0.0885),
+];
+
+/// `c` for cells of aspect `Δx/Δy`: [`ASPECT_CALIBRATION`] interpolated linearly in
+/// `ln(Δx/Δy)`, held at its end values outside 0.58 … 3.5 (not measured there).
+pub fn coefficient(aspect: f64) -> f64 {
+    let table = &ASPECT_CALIBRATION;
+    let r = aspect.clamp(table[0].0, table[table.len() - 1].0);
+    for pair in table.windows(2) {
+        let ((r0, c0), (r1, c1)) = (pair[0], pair[1]);
+        if r <= r1 {
+            let t = (r / r0).ln() / (r1 / r0).ln();
+            return c0 + t * (c1 - c0);
+        }
+    }
+    table[table.len() - 1].1
+}
 
 /// The correction for one case: its mesh, viscosity and rings.
 #[derive(Clone, Debug)]
@@ -74,7 +107,7 @@ pub struct KinkCorrection {
 }
 
 impl KinkCorrection {
-    /// The correction with the calibrated [`COEFFICIENT`] on `mesh`, for a fluid of
+    /// The correction with the calibrated [`coefficient`] on `mesh`, for a fluid of
     /// viscosity `viscosity` (Pa·s) and membranes laid out as `rings`.
     pub fn new(mesh: &QuadMesh, viscosity: f64, rings: Vec<(Range<usize>, RingKind)>) -> Self {
         KinkCorrection {
@@ -86,10 +119,21 @@ impl KinkCorrection {
         }
     }
 
+    /// The local cell at `x`: `(Δx, Δy)` (m).
+    fn cell(&self, x: &Vector2<f64>) -> (f64, f64) {
+        (self.dx, self.channel.height(x.x) / self.ny as f64)
+    }
+
     /// The cell size along the unit normal `n` at `x` (m).
     fn normal_cell_size(&self, x: &Vector2<f64>, n: &Vector2<f64>) -> f64 {
-        let dy = self.channel.height(x.x) / self.ny as f64;
-        (n.x * self.dx).hypot(n.y * dy)
+        let (dx, dy) = self.cell(x);
+        (n.x * dx).hypot(n.y * dy)
+    }
+
+    /// `c·h_n` at `x` for the normal `n` (m): the local mobility's length.
+    fn mobility_length(&self, x: &Vector2<f64>, n: &Vector2<f64>) -> f64 {
+        let (dx, dy) = self.cell(x);
+        coefficient(dx / dy) * self.normal_cell_size(x, n)
     }
 
     /// The velocity the correction adds at positions `x` under nodal forces `f` (N/m).
@@ -120,7 +164,7 @@ impl KinkCorrection {
                 tau[k] = chord / length;
                 let ds = 0.5 * ((xs[k] - a).norm() + (b - xs[k]).norm());
                 let normal = Vector2::new(-tau[k].y, tau[k].x);
-                d[k] = COEFFICIENT * self.normal_cell_size(&xs[k], &normal) / (self.viscosity * ds);
+                d[k] = self.mobility_length(&xs[k], &normal) / (self.viscosity * ds);
                 g[k] = fs[k].dot(&tau[k]);
             }
             let g = filter(
@@ -330,11 +374,32 @@ mod tests {
         let mut worst = 0.0_f64;
         for k in 0..n {
             let normal = Vector2::new(theta(k).cos(), theta(k).sin());
+            let (dx, dy) = c.cell(&x[k]);
             let h = c.normal_cell_size(&x[k], &normal);
-            let expected = COEFFICIENT * h * amplitude * (2.0 * theta(k)).sin() / mu;
+            let expected = coefficient(dx / dy) * h * amplitude * (2.0 * theta(k)).sin() / mu;
             worst = worst.max((du[k].dot(&tau(k)) - expected).abs());
         }
         let scale = COEFFICIENT * 0.2e-3 * amplitude / mu;
         assert!(worst < 2e-3 * scale, "worst {worst:e} of {scale:e}");
+    }
+
+    /// The table's values at its nodes, linear in `ln r` between them (the midpoint in `ln r`
+    /// of two nodes is their geometric mean), the end values outside, and the throat's value.
+    #[test]
+    fn the_coefficient_follows_its_calibration_table() {
+        for &(r, c) in &ASPECT_CALIBRATION {
+            assert!((coefficient(r) - c).abs() < 1e-15, "r = {r}");
+        }
+        for pair in ASPECT_CALIBRATION.windows(2) {
+            let ((r0, c0), (r1, c1)) = (pair[0], pair[1]);
+            let mid = coefficient((r0 * r1).sqrt());
+            assert!((mid - 0.5 * (c0 + c1)).abs() < 1e-15, "{r0}–{r1}: {mid}");
+        }
+        assert_eq!(coefficient(0.1), 0.0836);
+        assert_eq!(coefficient(10.0), 0.0885);
+        // The seed channel on nx = 9·ny: Δx/Δy = 2.33 in the throat, where c is 9 % above
+        // the square cells'.
+        let throat = coefficient(0.5 / 0.215);
+        assert!(throat > 1.08 * COEFFICIENT && throat < 1.10 * COEFFICIENT, "{throat}");
     }
 }

@@ -129,10 +129,22 @@ pub fn load_velocity(
     load: Load,
     level: usize,
 ) -> Vec<[f64; 2]> {
+    load_velocity_on(sampling, spreading, load, level, 9)
+}
+
+/// [`load_velocity`] on a mesh of `nx = nx_per_ny·ny` cells (9: the paper's aspect, square
+/// cells around the circle; 4: cells 2.25 times as wide as tall, as in the throat).
+pub fn load_velocity_on(
+    sampling: Sampling,
+    spreading: Spreading,
+    load: Load,
+    level: usize,
+    nx_per_ny: usize,
+) -> Vec<[f64; 2]> {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
     let segments = COARSE_SEGMENTS << level;
-    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 9 * ny, ny });
+    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: nx_per_ny * ny, ny });
     let settings = FluidSettings {
         density: 1000.0,
         viscosity: VISCOSITY,

@@ -15,18 +15,33 @@
 //! the tangential one. A coefficient the same on every level is a first-order term local to the
 //! transfer; `--csv` prints the nodes instead (level, θ, x, y, Δx, Δy, f/μ, U_ref·τ, e, e_n).
 //!
-//! `cargo run --release -p capsule-fluid --example tangential_mobility` (about 2 minutes).
+//! `cargo run --release -p capsule-fluid --example tangential_mobility` (about 2 minutes);
+//! `-- --nx-per-ny 4` runs the coarse levels on cells 2.25 times as wide as tall, the throat's
+//! shape (H0/Hs = 0.43 on the paper's 9·ny), to see whether `c h_n` holds on flat cells.
 
 #[path = "interface_order.rs"]
 #[allow(dead_code)]
 mod interface_order;
 use capsule_case::case::{Sampling, Spreading};
 use capsule_case::Channel;
-use interface_order::{load_velocity, Load, COARSE_SEGMENTS};
+use interface_order::{load_velocity, load_velocity_on, Load, COARSE_SEGMENTS};
 use std::f64::consts::PI;
 
 fn main() {
-    let csv = std::env::args().any(|a| a == "--csv");
+    let args: Vec<String> = std::env::args().collect();
+    let csv = args.iter().any(|a| a == "--csv");
+    // `--nx-per-ny N`: the coarse levels on nx = N·ny (the reference stays on 9·ny: it is
+    // the mesh's limit, whatever the cells' shape).
+    let nx_per_ny = match args.iter().position(|a| a == "--nx-per-ny") {
+        None => 9,
+        Some(i) => match args.get(i + 1).and_then(|v| v.parse::<usize>().ok()) {
+            Some(n) if n >= 1 => n,
+            _ => {
+                eprintln!("error: --nx-per-ny takes a whole number of cells per ny (e.g. 4)");
+                std::process::exit(2);
+            }
+        },
+    };
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let (s, a) = (Sampling::StreamFunction, Spreading::Adjoint);
     let reference = load_velocity(s, a, Load::TangentialCorrected, 3);
@@ -37,14 +52,14 @@ fn main() {
         println!("level ny: least-squares c, mean c ± std, min..max; max |e_n| / max |e_t|");
     }
     for level in 0..4usize {
-        let u = load_velocity(s, a, Load::Tangential, level);
+        let u = load_velocity_on(s, a, Load::Tangential, level, nx_per_ny);
         let ny = 9usize << level;
         let (mut eq, mut qq, mut ratios) = (0.0, 0.0, Vec::new());
         let (mut et_max, mut en_max) = (0.0_f64, 0.0_f64);
         for k in 1..COARSE_SEGMENTS {
             let th = PI * k as f64 / COARSE_SEGMENTS as f64;
             let (x, y) = (0.75e-3 + 0.2e-3 * th.cos(), 0.2e-3 * th.sin());
-            let hx = 4.5e-3 / (9 * ny) as f64;
+            let hx = 4.5e-3 / (nx_per_ny * ny) as f64;
             let hy = channel.height(x) / ny as f64;
             // The load's A over the fluid's μ: both 1e-3 in interface_order.rs.
             let f_over_mu = (2.0 * th).sin();
