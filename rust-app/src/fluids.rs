@@ -147,23 +147,7 @@ impl Fluid {
                     case: case.source.clone(),
                     cause,
                 })?;
-                let solver: Box<dyn FluidSolver> = match &choice.record {
-                    Some(path) => {
-                        Box::new(Recording::create(fluid, path, case).map_err(|cause| {
-                            FluidSetupError::Record {
-                                path: path.clone(),
-                                cause,
-                            }
-                        })?)
-                    }
-                    None => Box::new(fluid),
-                };
-                Ok(Fluid {
-                    solver,
-                    server: None,
-                    description: "the rust fluid".into(),
-                    log: None,
-                })
+                Self::in_process(fluid, case, choice, "the rust fluid")
             }
             FluidKind::Fenicsx => Self::open_fenicsx(case, run_dir, choice),
             FluidKind::Sharp => {
@@ -171,25 +155,33 @@ impl Fluid {
                     case: case.source.clone(),
                     cause,
                 })?;
-                let solver: Box<dyn FluidSolver> = match &choice.record {
-                    Some(path) => {
-                        Box::new(Recording::create(fluid, path, case).map_err(|cause| {
-                            FluidSetupError::Record {
-                                path: path.clone(),
-                                cause,
-                            }
-                        })?)
-                    }
-                    None => Box::new(fluid),
-                };
-                Ok(Fluid {
-                    solver,
-                    server: None,
-                    description: "the sharp fluid".into(),
-                    log: None,
-                })
+                Self::in_process(fluid, case, choice, "the sharp fluid")
             }
         }
+    }
+
+    /// An in-process fluid, recorded when `choice` says so.
+    fn in_process<F: FluidSolver + 'static>(
+        fluid: F,
+        case: &Case,
+        choice: &FluidChoice,
+        description: &str,
+    ) -> Result<Self, FluidSetupError> {
+        let solver: Box<dyn FluidSolver> = match &choice.record {
+            Some(path) => Box::new(Recording::create(fluid, path, case).map_err(|cause| {
+                FluidSetupError::Record {
+                    path: path.clone(),
+                    cause,
+                }
+            })?),
+            None => Box::new(fluid),
+        };
+        Ok(Fluid {
+            solver,
+            server: None,
+            description: description.into(),
+            log: None,
+        })
     }
 
     fn open_fenicsx(

@@ -19,6 +19,29 @@ pub struct RustFem {
     single_phase: Option<f64>,
 }
 
+/// The case's fluid settings (discretisation, viscous form, the resolved inertia, time scheme,
+/// V̄, the transfer): what both in-process fluids build their `ChannelFlow` from.
+pub(crate) fn fluid_settings(case: &Case) -> Result<FluidSettings, FluidError> {
+    let pressure = PressureSpace::from_discretisation(case.fluid.discretisation).map_err(|e| {
+        FluidError::Other(format!(
+            "{}: fluid.discretisation: {e}",
+            case.source.display()
+        ))
+    })?;
+    Ok(FluidSettings {
+        density: case.fluid.density,
+        viscosity: case.fluid.viscosity,
+        pressure,
+        viscous_form: case.fluid.viscous_form,
+        inertia: case.resolved_inertia().0,
+        time_scheme: case.fluid.time_scheme,
+        mean_velocity: case.flow.mean_velocity,
+        newton: NewtonSettings::default(),
+        sampling: case.coupling.sampling,
+        spreading: case.coupling.spreading,
+    })
+}
+
 pub(crate) fn convert(e: capsule_fluid::FluidError) -> FluidError {
     match e {
         capsule_fluid::FluidError::PointOutside { x, y, .. } => FluidError::PointOutside { x, y },
@@ -32,25 +55,7 @@ pub(crate) fn convert(e: capsule_fluid::FluidError) -> FluidError {
 impl RustFem {
     /// Discretise the case's channel with its fluid settings.
     pub fn new(case: &Case) -> Result<Self, FluidError> {
-        let pressure =
-            PressureSpace::from_discretisation(case.fluid.discretisation).map_err(|e| {
-                FluidError::Other(format!(
-                    "{}: fluid.discretisation: {e}",
-                    case.source.display()
-                ))
-            })?;
-        let settings = FluidSettings {
-            density: case.fluid.density,
-            viscosity: case.fluid.viscosity,
-            pressure,
-            viscous_form: case.fluid.viscous_form,
-            inertia: case.resolved_inertia().0,
-            time_scheme: case.fluid.time_scheme,
-            mean_velocity: case.flow.mean_velocity,
-            newton: NewtonSettings::default(),
-            sampling: case.coupling.sampling,
-            spreading: case.coupling.spreading,
-        };
+        let settings = fluid_settings(case)?;
         let flow = ChannelFlow::new(&case.quad_mesh(), settings).map_err(convert)?;
         Ok(RustFem {
             flow,

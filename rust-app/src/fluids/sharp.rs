@@ -15,11 +15,11 @@
 //! `output.fields_every = 0` (the singular part lives on the membrane, not on the mesh's
 //! nodes). Anything else is refused before the run, naming the key.
 
-use super::rust_fem::convert;
+use super::rust_fem::{convert, fluid_settings};
 use capsule_case::case::{Case, Inertia, KinkCorrection};
 use capsule_coupling::fluid::{create_dir, FluidError, FluidSolver, StepResult};
 use capsule_fluid::single_layer::{LoadedPolygon, SingleLayer};
-use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
+use capsule_fluid::ChannelFlow;
 use capsule_membrane::{MembraneSet, RingKind};
 use nalgebra::Vector2;
 use std::ops::Range;
@@ -64,25 +64,7 @@ impl SharpStokes {
                 "0 (its singular part lives on the membrane; it writes no fields)",
             );
         }
-        let pressure =
-            PressureSpace::from_discretisation(case.fluid.discretisation).map_err(|e| {
-                FluidError::Other(format!(
-                    "{}: fluid.discretisation: {e}",
-                    case.source.display()
-                ))
-            })?;
-        let settings = FluidSettings {
-            density: case.fluid.density,
-            viscosity: case.fluid.viscosity,
-            pressure,
-            viscous_form: case.fluid.viscous_form,
-            inertia,
-            time_scheme: case.fluid.time_scheme,
-            mean_velocity: case.flow.mean_velocity,
-            newton: NewtonSettings::default(),
-            sampling: case.coupling.sampling,
-            spreading: case.coupling.spreading,
-        };
+        let settings = fluid_settings(case)?;
         let flow = ChannelFlow::new(&case.quad_mesh(), settings).map_err(convert)?;
         let (membrane, _) = MembraneSet::from_case(case);
         let kind = membrane.kind();
