@@ -36,7 +36,13 @@ const VISCOSITY: f64 = 1e-3;
 fn correction(level: usize, nx_per_ny: usize) -> Vec<Vector2<f64>> {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
-    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: nx_per_ny * ny, ny });
+    let mesh = QuadMesh::channel(
+        &channel,
+        &MeshSpec {
+            nx: nx_per_ny * ny,
+            ny,
+        },
+    );
     let segments = COARSE_SEGMENTS << level;
     let ds = PI * RADIUS / segments as f64;
     let theta = |k: usize| PI * k as f64 / segments as f64;
@@ -191,6 +197,11 @@ fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
             e.modal.0,
             e.modal.1
         );
-        assert!(e.rms.1 * 3.0 < e.rms.0, "RMS {:.3e} → {:.3e}", e.rms.0, e.rms.1);
+        assert!(
+            e.rms.1 * 3.0 < e.rms.0,
+            "RMS {:.3e} → {:.3e}",
+            e.rms.0,
+            e.rms.1
+        );
     }
 }

@@ -39,8 +39,14 @@ fn ci_case(dir: &Path, name: &str, domain: &str, inertia: &str) -> PathBuf {
             "length = 4.5e-3                # m, L\n",
             &format!("length = 4.5e-3\ndomain = \"{domain}\"\n"),
         )
-        .replace("inertia = \"unsteady\"", &format!("inertia = \"{inertia}\""))
-        .replace("end = 0.03                     # s: 30 steps", "end = 0.012")
+        .replace(
+            "inertia = \"unsteady\"",
+            &format!("inertia = \"{inertia}\""),
+        )
+        .replace(
+            "end = 0.03                     # s: 30 steps",
+            "end = 0.012",
+        )
         .replace("fields_every = 10", "fields_every = 0")
         + "\n[coupling]\ntolerance = 1.0e-10\nmax_iterations = 200\n";
     assert!(text.contains(&format!("inertia = \"{inertia}\"")) && text.contains("end = 0.012"));
@@ -53,8 +59,13 @@ fn pressures(dir: &Path) -> Vec<f64> {
     let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header.iter().position(|h| *h == "inlet_pressure_pa").expect("an inlet_pressure_pa column");
-    lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
+    let k = header
+        .iter()
+        .position(|h| *h == "inlet_pressure_pa")
+        .expect("an inlet_pressure_pa column");
+    lines
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
 }
 
 fn run(case: &Path, out: &Path) -> std::process::Output {
@@ -80,7 +91,10 @@ fn on_the_axis_the_closed_ring_gives_the_mirrored_half_ring() {
         let o = run(case, &dir.join(out));
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let (a, b) = (pressures(&dir.join("r_half")), pressures(&dir.join("r_full")));
+    let (a, b) = (
+        pressures(&dir.join("r_half")),
+        pressures(&dir.join("r_full")),
+    );
     assert_eq!(a.len(), b.len());
     assert!(a.len() >= 12);
     let worst = a

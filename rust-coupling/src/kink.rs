@@ -400,6 +400,9 @@ mod tests {
         // The seed channel on nx = 9·ny: Δx/Δy = 2.33 in the throat, where c is 9 % above
         // the square cells'.
         let throat = coefficient(0.5 / 0.215);
-        assert!(throat > 1.08 * COEFFICIENT && throat < 1.10 * COEFFICIENT, "{throat}");
+        assert!(
+            throat > 1.08 * COEFFICIENT && throat < 1.10 * COEFFICIENT,
+            "{throat}"
+        );
     }
 }

@@ -144,7 +144,13 @@ pub fn load_velocity_on(
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
     let segments = COARSE_SEGMENTS << level;
-    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: nx_per_ny * ny, ny });
+    let mesh = QuadMesh::channel(
+        &channel,
+        &MeshSpec {
+            nx: nx_per_ny * ny,
+            ny,
+        },
+    );
     let settings = FluidSettings {
         density: 1000.0,
         viscosity: VISCOSITY,

@@ -12,11 +12,11 @@
 
 mod common;
 
+use capsule_case::case::ViscousForm;
 use capsule_case::case::{Inertia, Sampling, Spreading};
 use capsule_fluid::single_layer::{LoadedPolygon, SingleLayer};
 use capsule_fluid::solver::sharp::SharpSolution;
 use capsule_fluid::{ChannelFlow, PressureSpace};
-use capsule_case::case::ViscousForm;
 use std::f64::consts::PI;
 
 const AMPLITUDE: f64 = 1e-3;
@@ -66,7 +66,13 @@ fn solve(flow: &mut ChannelFlow, x0: f64, r: f64, segments: usize, load: Load) -
 }
 
 /// The velocity the load adds at the nodes, and its inlet pressure.
-fn added(flow: &mut ChannelFlow, x0: f64, r: f64, segments: usize, load: Load) -> (Vec<[f64; 2]>, f64) {
+fn added(
+    flow: &mut ChannelFlow,
+    x0: f64,
+    r: f64,
+    segments: usize,
+    load: Load,
+) -> (Vec<[f64; 2]>, f64) {
     let with = solve(flow, x0, r, segments, load);
     let without = solve(flow, x0, r, segments, Load::None);
     let u = with
@@ -129,8 +135,14 @@ fn the_inlet_pressure_is_the_reciprocal_theorems() {
             .sum();
         let expected = -work / q;
         println!("inlet pressure added {dp:.6e} Pa, reciprocal theorem {expected:.6e} Pa");
-        assert!(expected.abs() > 1e-6, "the test load must do work on the base flow");
-        assert!((dp - expected).abs() < 4e-4 * expected.abs(), "{dp:e} vs {expected:e}");
+        assert!(
+            expected.abs() > 1e-6,
+            "the test load must do work on the base flow"
+        );
+        assert!(
+            (dp - expected).abs() < 4e-4 * expected.abs(),
+            "{dp:e} vs {expected:e}"
+        );
     }
 }
 
@@ -145,7 +157,10 @@ fn the_membrane_velocity_converges_under_refinement() {
         .iter()
         .map(|&ny| added(&mut flow(ny), 0.75e-3, 0.2e-3, segments, Load::Normal).0)
         .collect();
-    let scale = levels[2].iter().map(|u| u[0].hypot(u[1])).fold(0.0, f64::max);
+    let scale = levels[2]
+        .iter()
+        .map(|u| u[0].hypot(u[1]))
+        .fold(0.0, f64::max);
     let diff = |a: &[[f64; 2]], b: &[[f64; 2]]| {
         a.iter()
             .zip(b)
@@ -154,7 +169,10 @@ fn the_membrane_velocity_converges_under_refinement() {
             / scale
     };
     let (d1, d2) = (diff(&levels[1], &levels[0]), diff(&levels[2], &levels[1]));
-    println!("differences {d1:.3e}, {d2:.3e} (order {:.2})", (d1 / d2).log2());
+    println!(
+        "differences {d1:.3e}, {d2:.3e} (order {:.2})",
+        (d1 / d2).log2()
+    );
     assert!((d1 / d2).log2() > 2.2, "{d1:e}, {d2:e}");
     assert!(d2 < 1e-4, "{d2:e}");
 }

@@ -19,7 +19,9 @@ fn circle(c: [f64; 2], a: f64, n: usize, load: &dyn Fn(f64) -> [f64; 2]) -> Load
 /// A lopsided load with a net force, on an ellipse-like polygon.
 fn lopsided() -> SingleLayer {
     let n = 40;
-    let mut p = circle([0.0, 0.0], 1.0e-4, n, &|t| [1.0 + 0.3 * t.sin(), -0.5 + t.cos()]);
+    let mut p = circle([0.0, 0.0], 1.0e-4, n, &|t| {
+        [1.0 + 0.3 * t.sin(), -0.5 + t.cos()]
+    });
     for x in &mut p.points {
         x[1] *= 0.6;
     }
@@ -82,14 +84,23 @@ fn off_the_membrane_the_field_solves_stokes() {
         let u = |dx: f64, dy: f64| sl.field([x[0] + dx, x[1] + dy]);
         let (ux_p, ux_m, uy_p, uy_m) = (u(h, 0.0), u(-h, 0.0), u(0.0, h), u(0.0, -h));
         let umag = f.velocity[0].hypot(f.velocity[1]);
-        let gmag = f.gradient.iter().flatten().fold(0.0f64, |m, g| m.max(g.abs()));
+        let gmag = f
+            .gradient
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, g| m.max(g.abs()));
         for i in 0..2 {
             let dx = (ux_p.velocity[i] - ux_m.velocity[i]) / (2.0 * h);
             let dy = (uy_p.velocity[i] - uy_m.velocity[i]) / (2.0 * h);
-            assert!((dx - f.gradient[i][0]).abs() < 1e-6 * gmag, "∂u{i}/∂x at {x:?}");
-            assert!((dy - f.gradient[i][1]).abs() < 1e-6 * gmag, "∂u{i}/∂y at {x:?}");
-            let lap = (ux_p.gradient[i][0] - ux_m.gradient[i][0]
-                + uy_p.gradient[i][1]
+            assert!(
+                (dx - f.gradient[i][0]).abs() < 1e-6 * gmag,
+                "∂u{i}/∂x at {x:?}"
+            );
+            assert!(
+                (dy - f.gradient[i][1]).abs() < 1e-6 * gmag,
+                "∂u{i}/∂y at {x:?}"
+            );
+            let lap = (ux_p.gradient[i][0] - ux_m.gradient[i][0] + uy_p.gradient[i][1]
                 - uy_m.gradient[i][1])
                 / (2.0 * h);
             let dp = if i == 0 {
@@ -120,7 +131,9 @@ fn a_uniform_tangential_load_turns_the_circle_at_a_a_over_two_mu() {
     let exact = amp * a / (2.0 * MU);
     let mut errors = Vec::new();
     for n in [32usize, 64, 128] {
-        let p = circle([0.3e-4, -0.2e-4], a, n, &|t| [-amp * t.sin(), amp * t.cos()]);
+        let p = circle([0.3e-4, -0.2e-4], a, n, &|t| {
+            [-amp * t.sin(), amp * t.cos()]
+        });
         let sl = SingleLayer::new(vec![p], MU);
         let mut worst: f64 = 0.0;
         for k in 0..n {
@@ -135,7 +148,10 @@ fn a_uniform_tangential_load_turns_the_circle_at_a_a_over_two_mu() {
     assert!(errors[2] < 1.0e-3, "errors {errors:?}");
     for w in errors.windows(2) {
         let order = (w[0] / w[1]).log2();
-        assert!((1.8..2.3).contains(&order), "order {order}, errors {errors:?}");
+        assert!(
+            (1.8..2.3).contains(&order),
+            "order {order}, errors {errors:?}"
+        );
     }
 }
 

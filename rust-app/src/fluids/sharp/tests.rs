@@ -49,7 +49,10 @@ fn a_pre_inflated_circle_is_a_pure_pressure_jump() {
         .fold(0.0, f64::max);
     println!("added {:.3e} of the base flow", added / scale);
     assert!(scale > 0.0);
-    assert!(added < 1e-4 * scale, "added {added:e} against the base flow's {scale:e}");
+    assert!(
+        added < 1e-4 * scale,
+        "added {added:e} against the base flow's {scale:e}"
+    );
     // The axis nodes stay on the axis.
     let n = x.len();
     for k in [0, n - 1] {
