@@ -208,13 +208,13 @@ def passed_cross_check(capsule_bin, private_tmp, case, out):
     return report, {c["quantity"]: c["relative_difference"] for c in report["comparisons"]}
 
 
-@pytest.mark.parametrize("name, shift", [("fig3_coarse", -1.9e-3), ("capsule_full", -1.4e-3)])
+@pytest.mark.parametrize("name, shift", [("fig3_coarse", -1.96e-3), ("capsule_full", -1.42e-3)])
 def test_cross_check_with_the_kink_correction(capsule_bin, private_tmp, tmp_path, name, shift):
     """``coupling.kink_correction = "local"`` lives in the coupling, so both fluids get the
     same corrected membrane velocity, on a half ring (the CI case) and on a closed one (the
     full-channel CI case): the cross-check passes at its tolerances while the correction moves
-    the final ΔP by ``shift`` (−0.19 %, −0.14 %: a thousand times the tolerance) against the
-    uncorrected run."""
+    the final ΔP by ``shift`` (−0.196 %, −0.142 % with `c` from the cells' shape: a thousand
+    times the tolerance) against the uncorrected run."""
     plain_case = REPO / "cases" / "ci" / f"{name}.toml"
     case = tmp_path / "kink.toml"
     case.write_text(plain_case.read_text() + '\n[coupling]\nkink_correction = "local"\n')
