@@ -15,6 +15,9 @@
 #[allow(dead_code)]
 #[path = "../../rust-fluid/examples/interface_order.rs"]
 mod example;
+#[allow(dead_code)]
+#[path = "../../rust-fluid/examples/near_wall_mobility.rs"]
+mod near_wall;
 
 use capsule_case::case::{MeshSpec, Sampling, Spreading};
 use capsule_case::mesh::QuadMesh;
@@ -203,5 +206,37 @@ fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
             e.rms.0,
             e.rms.1
         );
+    }
+}
+
+/// The calibration against a second, independent reference: the sharp solver on the same
+/// mesh and nodes (`rust-fluid/examples/near_wall_mobility.rs`) measures the circle's `c` on
+/// ny = 9 and 18 within 3 % of the code's (0.0800, 0.0784; the kink-free reference gave 0.0803,
+/// 0.0786), and a circle whose top is 0.04 mm from the wall (0.8 and 1.6 cells) within 5 %
+/// (0.0765, 0.0762): the wall's proximity does not change the tangential term. Under a normal
+/// load the two agree on the load's mode to 5e-4 on both circles.
+#[test]
+fn the_sharp_solver_measures_the_same_coefficient_in_the_open_and_near_the_wall() {
+    for (radius, tolerance) in [(0.2e-3, 0.03), (0.39e-3, 0.05)] {
+        for ny in [9, 18] {
+            let f = near_wall::fit(radius, ny);
+            println!(
+                "R = {:.2} mm, ny = {ny}: c = {:.4} (kink::COEFFICIENT {COEFFICIENT}); \
+                 normal load's modal error {:+.2e}",
+                radius * 1e3,
+                f.all,
+                f.normal
+            );
+            assert!(
+                (f.all / COEFFICIENT - 1.0).abs() < tolerance,
+                "R = {radius}, ny = {ny}: c {:.4} against {COEFFICIENT}",
+                f.all
+            );
+            assert!(
+                f.normal.abs() < 1e-3,
+                "normal load's modal error {:e}",
+                f.normal
+            );
+        }
     }
 }
