@@ -316,7 +316,10 @@ def test_real_solver_over_the_wire_equals_in_process(run_dir, case):
 def _mpiexec_works():
     try:
         r = subprocess.run(["mpiexec", "--allow-run-as-root", "--oversubscribe", "-n", "2",
-                            PYTHON, "-c", "from mpi4py import MPI; print(MPI.COMM_WORLD.size)"],
+                            # One print, on rank 0, after a collective: two ranks printing
+                            # at once can interleave their bytes ("22\n\n", seen in CI).
+                            PYTHON, "-c", "from mpi4py import MPI; c = MPI.COMM_WORLD; "
+                            "n = c.allreduce(1); c.rank == 0 and print(c.size, n)"],
                            capture_output=True, text=True, timeout=60,
                            # mpiexec forwards stdin to rank 0: under pytest's output capture
                            # the inherited stdin made the probe fail and skipped this test in
