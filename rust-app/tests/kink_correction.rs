@@ -118,8 +118,10 @@ fn errors(level: usize, nx_per_ny: usize, reference: &[[f64; 2]]) -> Errors {
     }
 }
 
-#[test]
-fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed_circle() {
+/// The checks of both calibration tests on levels ny = 9 and 18 of `nx = nx_per_ny·ny`: the
+/// circle's `c` within 5 % of `expected`, the modal error cut by at least 20 and the RMS
+/// tangential error by at least 3.
+fn check_levels(nx_per_ny: usize, expected: f64) {
     let reference = load_velocity(
         Sampling::StreamFunction,
         Spreading::Adjoint,
@@ -127,60 +129,10 @@ fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed
         2,
     );
     for level in 0..2 {
-        let e = errors(level, 9, &reference);
+        let e = errors(level, nx_per_ny, &reference);
         println!(
-            "ny = {}: c = {:.4} (kink::COEFFICIENT {COEFFICIENT}); modal error {:+.3e} → {:+.3e}; \
-             RMS tangential error {:.3e} → {:.3e} m/s",
-            9 << level,
-            e.coefficient,
-            e.modal.0,
-            e.modal.1,
-            e.rms.0,
-            e.rms.1
-        );
-        assert!(
-            (e.coefficient / COEFFICIENT - 1.0).abs() < 0.05,
-            "ny = {}: the circle's c {:.4} against the code's {COEFFICIENT}",
-            9 << level,
-            e.coefficient
-        );
-        assert!(
-            e.modal.1.abs() * 20.0 < e.modal.0.abs(),
-            "modal error {:+.3e} → {:+.3e}",
-            e.modal.0,
-            e.modal.1
-        );
-        assert!(
-            e.rms.1 * 3.0 < e.rms.0,
-            "RMS {:.3e} → {:.3e}",
-            e.rms.0,
-            e.rms.1
-        );
-    }
-}
-
-/// On cells as flat as the throat's (`nx = 4·ny`: Δx/Δy = 2.62 at the circle's centre) the
-/// circle's `c` is the table's there, 11 % above the square cells' (so a constant `c`, or a
-/// table read at the wrong aspect, fails the 5 %), and the correction cuts the modal error of
-/// the load's mode by at least 20 (−36.5 % → −0.93 % on ny = 9, −17.7 % → +0.18 % on ny = 18)
-/// and the RMS tangential error by at least 3 (5.8 and 4.5).
-#[test]
-fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
-    let reference = load_velocity(
-        Sampling::StreamFunction,
-        Spreading::Adjoint,
-        Load::TangentialCorrected,
-        2,
-    );
-    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
-    let aspect = (4.5e-3 / 4.0) / channel.height(X0);
-    let expected = coefficient(aspect);
-    assert!(expected > 1.05 * COEFFICIENT, "{expected}");
-    for level in 0..2 {
-        let e = errors(level, 4, &reference);
-        println!(
-            "ny = {}, nx = 4·ny (Δx/Δy = {aspect:.3}): c = {:.4} (kink::coefficient {expected:.4}); \
-             modal error {:+.3e} → {:+.3e}; RMS tangential error {:.3e} → {:.3e} m/s",
+            "ny = {}, nx = {nx_per_ny}·ny: c = {:.4} (the code's {expected:.4}); modal error \
+             {:+.3e} → {:+.3e}; RMS tangential error {:.3e} → {:.3e} m/s",
             9 << level,
             e.coefficient,
             e.modal.0,
@@ -207,6 +159,24 @@ fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
             e.rms.1
         );
     }
+}
+
+#[test]
+fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed_circle() {
+    check_levels(9, COEFFICIENT);
+}
+
+/// On cells as flat as the throat's (`nx = 4·ny`: Δx/Δy = 2.62 at the circle's centre) the
+/// circle's `c` is the table's there, 11 % above the square cells' (so a constant `c`, or a
+/// table read at the wrong aspect, fails the 5 %), and the correction cuts the modal error of
+/// the load's mode by at least 20 (−36.5 % → −0.93 % on ny = 9, −17.7 % → +0.18 % on ny = 18)
+/// and the RMS tangential error by at least 3 (5.8 and 4.5).
+#[test]
+fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+    let expected = coefficient((4.5e-3 / 4.0) / channel.height(X0));
+    assert!(expected > 1.05 * COEFFICIENT, "{expected}");
+    check_levels(4, expected);
 }
 
 /// The calibration against a second, independent reference: the sharp solver on the same
