@@ -46,7 +46,7 @@ pub struct Fit {
 
 /// The velocity the nodal `forces` add at the nodes through the immersed boundary, and the
 /// sharp solver's for the same line load `density` on the mirrored polygon `ring`.
-fn both(
+pub fn both(
     flow: &mut ChannelFlow,
     points: &[[f64; 2]],
     forces: &[[f64; 2]],
