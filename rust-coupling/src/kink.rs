@@ -43,11 +43,14 @@
 //! implicit coupling stays energy-stable. It lives here, in the coupling, so both fluids get
 //! the same membrane velocity and `capsule cross-check` still compares like with like.
 //!
-//! **What it is not.** A local model with one calibrated coefficient per cell shape: per node, the fixed
-//! circle's first-order error scatters by ±25 % around `c` (it depends on the normal's angle to
-//! the grid and on where the node sits in its cell), so the correction removes the mean of the
-//! first-order term, not all of it. It is calibrated for the stream-function sampling with
-//! adjoint spreading only; the case validation refuses other transfers.
+//! **What it is not.** A local model with one calibrated coefficient per cell shape: per
+//! node, the fixed circle's first-order error scatters by ±25 % around `c` (it depends on the
+//! normal's angle to the grid and on where the node sits in its cell), so the correction
+//! removes the mean of the first-order term, not all of it. A `c` resolved in the normal's
+//! angle as well, calibrated the same way, made the coupled runs worse, and a factor on `c`
+//! that helps one scene hurts another (docs/STUDIES.md §3, "The normal's angle, coupled, and
+//! a frozen shape"). It is calibrated for the stream-function sampling with adjoint
+//! spreading only; the case validation refuses other transfers.
 
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
