@@ -9,11 +9,18 @@
 //! root sum of squares (ASME V&V 20's numerical uncertainty), for the finest mesh at the
 //! case's dt.
 //!
-//! Each level is a run directory `OUT/levels/<mesh_k | dt_k>/` with its `case.toml`; a level
+//! With `--jitter N` ([`jitter`]) the case's mesh and its N neighbours across the channel
+//! are run too, and every scalar gets its mean and standard deviation over them: the part of
+//! the error that depends on where the membrane sits in its cells, which a ladder samples
+//! once per level.
+//!
+//! Each level is a run directory `OUT/levels/<mesh_k | dt_k | jitter_k>/` with its
+//! `case.toml`; a level
 //! whose directory already holds the same `case.toml` and a complete `summary.json` is not
 //! run again. The result is `OUT/convergence.json` and a printed table.
 
 pub mod gci;
+pub mod jitter;
 
 use crate::fluids::{Fluid, FluidChoice, FluidSetupError};
 use crate::run::{error_chain, prepare_run_dir, run_case, RunError, Summary};
@@ -54,6 +61,9 @@ pub struct Ladder {
     pub ratio: f64,
     /// The mesh directions the mesh ladder refines.
     pub refine: Refine,
+    /// Neighbouring meshes of the case for the grid-position spread (0: none;
+    /// [`jitter`]).
+    pub jitter: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -113,6 +123,16 @@ pub const SCALARS: [&str; 5] = [
     "single_phase_pressure_pa",
 ];
 
+/// Every reported scalar's values over a list of runs.
+pub type ScalarSummaries = Vec<(&'static str, Vec<Option<f64>>)>;
+
+fn scalar_values(summaries: &[Summary]) -> ScalarSummaries {
+    SCALARS
+        .iter()
+        .map(|&name| (name, summaries.iter().map(|s| scalar(s, name)).collect()))
+        .collect()
+}
+
 fn scalar(summary: &Summary, name: &str) -> Option<f64> {
     match name {
         "peak_pressure_pa" => summary.peak_pressure_pa,
@@ -166,10 +186,79 @@ pub struct Report {
     pub fluid: String,
     pub ladders: Vec<LadderReport>,
     pub combined: Vec<Combined>,
+    /// The grid-position spread of the case's mesh (`--jitter`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<jitter::SpreadReport>,
 }
 
 fn integer(n: usize) -> Value {
     Value::Integer(n as i64)
+}
+
+/// The case file as a TOML table, the base every level's keys are set on.
+fn base_table(case: &Case) -> Result<Table, ConvergeError> {
+    let text = std::fs::read_to_string(&case.source).map_err(|e| ConvergeError::Io {
+        path: case.source.clone(),
+        message: e.to_string(),
+    })?;
+    toml::from_str(&text).map_err(|e| ConvergeError::Case {
+        path: case.source.clone(),
+        message: e.to_string(),
+    })
+}
+
+/// The level `name` (directory `out/levels/name`): the case with `keys` set, checked.
+fn level_case(
+    case: &Case,
+    base: &Table,
+    out: &Path,
+    name: String,
+    keys: Vec<(String, Value)>,
+) -> Result<Level, ConvergeError> {
+    let mut table = base.clone();
+    for (key, value) in keys {
+        set_dotted(&mut table, &key, value).map_err(|e| ConvergeError::Case {
+            path: case.source.clone(),
+            message: e.to_string(),
+        })?;
+    }
+    let case_text = toml::to_string(&table).expect("a TOML table serialises");
+    let dir = out.join("levels").join(&name);
+    let level_case =
+        Case::from_str(&case_text, dir.join("case.toml")).map_err(|e| ConvergeError::Case {
+            path: dir.join("case.toml"),
+            message: e.to_string(),
+        })?;
+    Ok(Level {
+        h: 0.0,
+        nx: level_case.mesh.nx,
+        ny: level_case.mesh.ny,
+        points: level_case.capsules.first().map(|c| c.points),
+        dt_s: level_case.time.dt,
+        name,
+        dir,
+        case_text,
+    })
+}
+
+/// The keys that put the case on `nx × ny` cells with every capsule's segments times `f`
+/// (`capsule.N.points` of a [[capsule]] array, numbered from 1 as `capsule check` does).
+fn mesh_keys(case: &Case, nx: usize, ny: usize, f: f64) -> Vec<(String, Value)> {
+    let mut keys = vec![
+        ("mesh.nx".to_string(), integer(nx)),
+        ("mesh.ny".to_string(), integer(ny)),
+    ];
+    let single = case.capsules.len() == 1;
+    for (n, c) in case.capsules.iter().enumerate() {
+        let segments = ((c.points - 1) as f64 * f).round() as usize;
+        let key = if single {
+            "capsule.points".to_string()
+        } else {
+            format!("capsule.{}.points", n + 1)
+        };
+        keys.push((key, integer(segments + 1)));
+    }
+    keys
 }
 
 /// The level cases of the ladders (mesh first), without running anything.
@@ -197,6 +286,13 @@ pub fn levels(
             "1 to 6 mesh levels",
         ));
     }
+    if ladder.jitter > jitter::MAX_NEIGHBOURS {
+        return Err(bad(
+            "jitter",
+            ladder.jitter.to_string(),
+            "0 to 8 neighbouring meshes",
+        ));
+    }
     if ladder.dt_levels > 6 {
         return Err(bad(
             "dt-levels",
@@ -204,41 +300,9 @@ pub fn levels(
             "0 to 6 dt levels",
         ));
     }
-    let text = std::fs::read_to_string(&case.source).map_err(|e| ConvergeError::Io {
-        path: case.source.clone(),
-        message: e.to_string(),
-    })?;
-    let base: Table = toml::from_str(&text).map_err(|e| ConvergeError::Case {
-        path: case.source.clone(),
-        message: e.to_string(),
-    })?;
+    let base = base_table(case)?;
     let area = case.channel.length * case.channel.hs;
-    let make = |name: String, keys: Vec<(String, Value)>| -> Result<Level, ConvergeError> {
-        let mut table = base.clone();
-        for (key, value) in keys {
-            set_dotted(&mut table, &key, value).map_err(|e| ConvergeError::Case {
-                path: case.source.clone(),
-                message: e.to_string(),
-            })?;
-        }
-        let case_text = toml::to_string(&table).expect("a TOML table serialises");
-        let dir = out.join("levels").join(&name);
-        let level_case =
-            Case::from_str(&case_text, dir.join("case.toml")).map_err(|e| ConvergeError::Case {
-                path: dir.join("case.toml"),
-                message: e.to_string(),
-            })?;
-        Ok(Level {
-            h: 0.0,
-            nx: level_case.mesh.nx,
-            ny: level_case.mesh.ny,
-            points: level_case.capsules.first().map(|c| c.points),
-            dt_s: level_case.time.dt,
-            name,
-            dir,
-            case_text,
-        })
-    };
+    let make = |name: String, keys: Vec<(String, Value)>| level_case(case, &base, out, name, keys);
     let mut mesh = Vec::new();
     for k in 0..ladder.levels {
         let f = ladder.ratio.powi(k as i32);
@@ -247,28 +311,12 @@ pub fn levels(
             Refine::Nx => (f, 1.0),
             Refine::Ny => (1.0, f),
         };
-        let mut keys = vec![
-            (
-                "mesh.nx".to_string(),
-                integer((case.mesh.nx as f64 * fx).round() as usize),
-            ),
-            (
-                "mesh.ny".to_string(),
-                integer((case.mesh.ny as f64 * fy).round() as usize),
-            ),
-        ];
-        // Every capsule's segments refined by the same factor (`capsule.N.points` of a
-        // [[capsule]] array, numbered from 1 as `capsule check` does).
-        let single = case.capsules.len() == 1;
-        for (n, c) in case.capsules.iter().enumerate() {
-            let segments = ((c.points - 1) as f64 * f).round() as usize;
-            let key = if single {
-                "capsule.points".to_string()
-            } else {
-                format!("capsule.{}.points", n + 1)
-            };
-            keys.push((key, integer(segments + 1)));
-        }
+        let keys = mesh_keys(
+            case,
+            (case.mesh.nx as f64 * fx).round() as usize,
+            (case.mesh.ny as f64 * fy).round() as usize,
+            f,
+        );
         let mut level = make(format!("mesh_{k}"), keys)?;
         level.h = match ladder.refine {
             Refine::Both => (area / (level.nx * level.ny) as f64).sqrt(),
@@ -292,6 +340,34 @@ pub fn levels(
         ladders.push((false, dt));
     }
     Ok(ladders)
+}
+
+/// The case's mesh (the mesh ladder's level 0, reused) and its `ladder.jitter` neighbours
+/// across the channel: `ny + k` cells, `nx` and the segments times `(ny + k)/ny`.
+pub fn jitter_levels(
+    case: &Case,
+    ladder: &Ladder,
+    out: &Path,
+) -> Result<Vec<Level>, ConvergeError> {
+    let base = base_table(case)?;
+    let (nx, ny) = (case.mesh.nx, case.mesh.ny);
+    let mut levels = vec![level_case(
+        case,
+        &base,
+        out,
+        "mesh_0".into(),
+        mesh_keys(case, nx, ny, 1.0),
+    )?];
+    for k in 1..=ladder.jitter {
+        let f = (ny + k) as f64 / ny as f64;
+        let keys = mesh_keys(case, (nx as f64 * f).round() as usize, ny + k, f);
+        levels.push(level_case(case, &base, out, format!("jitter_{k}"), keys)?);
+    }
+    let area = case.channel.length * case.channel.hs;
+    for level in &mut levels {
+        level.h = (area / (level.nx * level.ny) as f64).sqrt();
+    }
+    Ok(levels)
 }
 
 /// Run one level unless its directory already holds it, complete.
@@ -365,10 +441,9 @@ pub fn converge(
             .iter()
             .map(|l| run_level(l, choice, progress))
             .collect::<Result<Vec<_>, _>>()?;
-        let scalars = SCALARS
-            .iter()
-            .map(|&name| {
-                let values: Vec<Option<f64>> = summaries.iter().map(|s| scalar(s, name)).collect();
+        let scalars = scalar_values(&summaries)
+            .into_iter()
+            .map(|(name, values)| {
                 let pairs: Vec<(f64, Option<f64>)> = levels
                     .iter()
                     .map(|l| l.h)
@@ -376,8 +451,8 @@ pub fn converge(
                     .collect();
                 ScalarReport {
                     name,
-                    values,
                     verdict: gci::verdict(&pairs),
+                    values,
                 }
             })
             .collect();
@@ -390,6 +465,16 @@ pub fn converge(
         });
     }
     let combined = combine(&ladders);
+    let jitter = if ladder.jitter > 0 {
+        let levels = jitter_levels(case, ladder, out)?;
+        let summaries = levels
+            .iter()
+            .map(|l| run_level(l, choice, progress))
+            .collect::<Result<Vec<_>, _>>()?;
+        Some(jitter::SpreadReport::new(levels, scalar_values(&summaries)))
+    } else {
+        None
+    };
     let fluid = choice.kind.name().to_string();
     Ok(Report {
         case: case.name.clone(),
@@ -397,6 +482,7 @@ pub fn converge(
         fluid,
         ladders,
         combined,
+        jitter,
     })
 }
 
@@ -519,6 +605,9 @@ impl Report {
                 .uncertainty
                 .map_or("no estimate".into(), |u| format!("± {u:.2e}"));
             out += &format!("  {:<26} {value} {u}\n", c.name);
+        }
+        if let Some(j) = &self.jitter {
+            out += &j.table();
         }
         out
     }

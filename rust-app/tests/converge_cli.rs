@@ -144,6 +144,7 @@ fn bad_ladders_are_refused_with_exit_code_2() {
         ("--ratio", "9"),
         ("--levels", "0"),
         ("--dt-levels", "40"),
+        ("--jitter", "9"),
     ] {
         let o = capsule(&[
             "converge",
@@ -228,6 +229,7 @@ fn a_train_is_refined_capsule_by_capsule() {
         dt_levels: 0,
         ratio: 2.0,
         refine: Refine::Both,
+        jitter: 0,
     };
     let out = tmp("train");
     let ladders = levels(&case, &ladder, &out).unwrap();
@@ -245,4 +247,70 @@ fn a_train_is_refined_capsule_by_capsule() {
         let base: Vec<f64> = case.capsules.iter().map(|c| c.centre_x).collect();
         assert_eq!(centres, base, "level {k}: only the points change");
     }
+}
+
+/// `--jitter 2` runs the case's mesh (the mesh ladder's level 0, not run twice) and the two
+/// meshes with one and two more cells across, nx and the aspect kept; the spread it reports
+/// is the mean and sample standard deviation of the levels' own summaries. On the
+/// single-phase channel, whose error is the smooth second-order one of the wall cells, the
+/// spread is small and nonzero and the values rise as ny grows (the straight-chord wall's
+/// error is negative and shrinks).
+#[test]
+fn a_jitter_runs_the_neighbouring_meshes_and_reports_their_spread() {
+    let dir = tmp("jitter");
+    let case = single_phase(&dir, 40, 5);
+    let out = dir.join("conv");
+    let text = ok(&capsule(&[
+        "converge",
+        case.to_str().unwrap(),
+        "--levels",
+        "1",
+        "--jitter",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    assert!(text.contains("grid-position spread"), "{text}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("convergence.json")).unwrap())
+            .unwrap();
+    let jitter = &report["jitter"];
+    let meshes: Vec<(u64, u64)> = jitter["levels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| (l["nx"].as_u64().unwrap(), l["ny"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(meshes, [(40, 5), (48, 6), (56, 7)]);
+    assert!(
+        !out.join("levels/jitter_0").exists(),
+        "the case's mesh is mesh_0"
+    );
+    // The levels' own summaries, read independently of the report.
+    let values: Vec<f64> = ["mesh_0", "jitter_1", "jitter_2"]
+        .iter()
+        .map(|l| {
+            let s: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(out.join("levels").join(l).join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            s["single_phase_pressure_pa"].as_f64().unwrap()
+        })
+        .collect();
+    let mean = values.iter().sum::<f64>() / 3.0;
+    let std = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    let s = jitter["scalars"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "single_phase_pressure_pa")
+        .unwrap();
+    assert!((s["mean"].as_f64().unwrap() - mean).abs() <= 1e-15 * mean.abs());
+    assert!((s["std"].as_f64().unwrap() - std).abs() <= 1e-12 * std);
+    assert!(
+        (s["case_minus_mean"].as_f64().unwrap() - (values[0] - mean)).abs() <= 1e-15 * mean.abs()
+    );
+    assert!(values[0] < values[1] && values[1] < values[2], "{values:?}");
+    assert!(std > 0.0 && std < 5e-3 * mean, "{values:?}");
 }

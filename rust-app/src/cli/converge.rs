@@ -1,4 +1,5 @@
-//! `capsule converge CASE [--levels N] [--ratio R] [--refine both|nx|ny] [--dt-levels M] [--out DIR]`: the case on
+//! `capsule converge CASE [--levels N] [--ratio R] [--refine both|nx|ny] [--dt-levels M]
+//! [--jitter K] [--out DIR]`: the case on
 //! a refinement ladder, with every reported scalar's observed order, Richardson extrapolate
 //! and GCI uncertainty (`capsule::converge`), printed and written to `DIR/convergence.json`.
 
@@ -28,6 +29,10 @@ pub struct ConvergeArgs {
     /// dt levels on the case's mesh (0: no dt ladder; 3 give an order).
     #[arg(long, default_value_t = 0)]
     pub dt_levels: usize,
+    /// Neighbouring meshes of the case, ny + 1 … ny + N cells (nx and the membrane
+    /// segments scaled alike), for the grid-position spread of every scalar (0: none; up to 8).
+    #[arg(long, default_value_t = 0)]
+    pub jitter: usize,
     /// Which fluid solver runs the levels.
     #[arg(long, value_enum, default_value_t = FluidKind::Rust)]
     pub fluid: FluidKind,
@@ -53,6 +58,7 @@ pub fn execute(args: &ConvergeArgs) -> anyhow::Result<()> {
         dt_levels: args.dt_levels,
         ratio: args.ratio,
         refine: args.refine,
+        jitter: args.jitter,
     };
     let out = args
         .out
