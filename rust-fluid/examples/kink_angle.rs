@@ -35,11 +35,9 @@
 #[path = "near_wall_mobility.rs"]
 #[allow(dead_code)]
 mod near_wall_mobility;
-use capsule_case::case::{Inertia, MeshSpec, Sampling, Spreading, TimeScheme, ViscousForm};
-use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
-use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
-use near_wall_mobility::both;
+use capsule_fluid::ChannelFlow;
+use near_wall_mobility::{both, steady_flow};
 use std::f64::consts::PI;
 
 const AMPLITUDE: f64 = 1e-3;
@@ -150,20 +148,7 @@ fn main() {
     for k in [18, 12, 10, 9, 8, 6, 5, 4, 3] {
         for ny in [18, 36] {
             let nx = k * ny;
-            let mesh = QuadMesh::channel(&channel, &MeshSpec { nx, ny });
-            let settings = FluidSettings {
-                density: 1000.0,
-                viscosity: VISCOSITY,
-                pressure: PressureSpace::P1Disc,
-                viscous_form: ViscousForm::Gradient,
-                inertia: Inertia::None,
-                time_scheme: TimeScheme::Bdf1,
-                mean_velocity: 1e-3,
-                newton: NewtonSettings::default(),
-                sampling: Sampling::StreamFunction,
-                spreading: Spreading::Adjoint,
-            };
-            let mut flow = ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid");
+            let mut flow = steady_flow(&channel, nx, ny);
             let dx = channel.length / nx as f64;
             let dy = channel.height(x0) / ny as f64;
             let mut all = Vec::new();

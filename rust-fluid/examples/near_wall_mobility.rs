@@ -88,11 +88,10 @@ pub fn both(
     )
 }
 
-/// The fit for the circle of radius `radius` (m) on the mesh `9·ny × ny`.
-pub fn fit(radius: f64, ny: usize) -> Fit {
-    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
-    let nx = 9 * ny;
-    let mesh = QuadMesh::channel(&channel, &MeshSpec { nx, ny });
+/// Steady Stokes (μ = 1e-3 Pa·s) on `nx × ny` cells of `channel`, with the stream-function
+/// transfer and its adjoint spreading.
+pub fn steady_flow(channel: &Channel, nx: usize, ny: usize) -> ChannelFlow {
+    let mesh = QuadMesh::channel(channel, &MeshSpec { nx, ny });
     let settings = FluidSettings {
         density: 1000.0,
         viscosity: VISCOSITY,
@@ -105,7 +104,14 @@ pub fn fit(radius: f64, ny: usize) -> Fit {
         sampling: Sampling::StreamFunction,
         spreading: Spreading::Adjoint,
     };
-    let mut flow = ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid");
+    ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid")
+}
+
+/// The fit for the circle of radius `radius` (m) on the mesh `9·ny × ny`.
+pub fn fit(radius: f64, ny: usize) -> Fit {
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+    let nx = 9 * ny;
+    let mut flow = steady_flow(&channel, nx, ny);
     let segments = 80 * ny / 9;
     let theta = |k: usize| PI * k as f64 / segments as f64;
     let ds = PI * radius / segments as f64;
