@@ -37,7 +37,7 @@
 mod near_wall_mobility;
 use capsule_case::Channel;
 use capsule_fluid::ChannelFlow;
-use near_wall_mobility::{both, steady_flow};
+use near_wall_mobility::{both, loaded_half_circle, steady_flow};
 use std::f64::consts::PI;
 
 const AMPLITUDE: f64 = 1e-3;
@@ -56,27 +56,19 @@ fn records(
 ) -> Vec<Record> {
     let segments = 80 * ny / 9;
     let theta = |k: usize| PI * k as f64 / segments as f64;
-    let ds = PI * radius / segments as f64;
-    let points: Vec<[f64; 2]> = (0..=segments)
-        .map(|k| [x0 + radius * theta(k).cos(), radius * theta(k).sin()])
-        .collect();
-    let n = 2 * segments;
-    let ring: Vec<[f64; 2]> = (0..n)
-        .map(|k| [x0 + radius * theta(k).cos(), radius * theta(k).sin()])
-        .collect();
     let tau = |k: usize| [-theta(k).sin(), theta(k).cos()];
     let dx = channel.length / nx as f64;
     let mut out = Vec::new();
     for shape in [|t: f64| (2.0 * t).sin(), |t: f64| t.sin()] {
-        let density = |k: usize| AMPLITUDE * shape(theta(k));
-        let forces: Vec<[f64; 2]> = (0..=segments)
-            .map(|k| {
-                let w = if k == 0 || k == segments { 0.5 } else { 1.0 } * ds;
-                tau(k).map(|c| w * density(k) * c)
-            })
-            .collect();
-        let line_load = (0..n).map(|k| tau(k).map(|c| density(k) * c)).collect();
-        let (ib, sharp) = both(flow, &points, &forces, &ring, line_load);
+        let c = loaded_half_circle(
+            x0,
+            radius,
+            segments,
+            |t| [-t.sin(), t.cos()],
+            |t| AMPLITUDE * shape(t),
+        );
+        let points = c.points.clone();
+        let (ib, sharp) = both(flow, &points, &c.forces, &c.ring, c.line_load);
         for k in 1..segments {
             let s = shape(theta(k));
             if s.abs() < 0.2 {

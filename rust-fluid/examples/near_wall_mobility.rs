@@ -107,6 +107,41 @@ pub fn steady_flow(channel: &Channel, nx: usize, ny: usize) -> ChannelFlow {
     ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid")
 }
 
+/// A fixed half circle of `segments` segments centred on the axis at `x0` carrying the line
+/// load `density(θ)·direction(θ)`: its nodes `(θ_k = πk/segments)`, their Eq. 18 nodal forces
+/// (`F_k = f(θ_k) Δs_k`, half a segment at the axis nodes), and the mirrored closed polygon
+/// with the load at its vertices (the sharp solver's input).
+pub struct LoadedHalfCircle {
+    pub points: Vec<[f64; 2]>,
+    pub forces: Vec<[f64; 2]>,
+    pub ring: Vec<[f64; 2]>,
+    pub line_load: Vec<[f64; 2]>,
+}
+
+pub fn loaded_half_circle(
+    x0: f64,
+    radius: f64,
+    segments: usize,
+    direction: impl Fn(f64) -> [f64; 2],
+    density: impl Fn(f64) -> f64,
+) -> LoadedHalfCircle {
+    let theta = |k: usize| PI * k as f64 / segments as f64;
+    let ds = PI * radius / segments as f64;
+    let node = |k: usize| [x0 + radius * theta(k).cos(), radius * theta(k).sin()];
+    let load = |k: usize| direction(theta(k)).map(|c| density(theta(k)) * c);
+    LoadedHalfCircle {
+        points: (0..=segments).map(node).collect(),
+        forces: (0..=segments)
+            .map(|k| {
+                let w = if k == 0 || k == segments { 0.5 } else { 1.0 } * ds;
+                direction(theta(k)).map(|c| w * density(theta(k)) * c)
+            })
+            .collect(),
+        ring: (0..2 * segments).map(node).collect(),
+        line_load: (0..2 * segments).map(load).collect(),
+    }
+}
+
 /// The fit for the circle of radius `radius` (m) on the mesh `9·ny × ny`.
 pub fn fit(radius: f64, ny: usize) -> Fit {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
@@ -114,37 +149,38 @@ pub fn fit(radius: f64, ny: usize) -> Fit {
     let mut flow = steady_flow(&channel, nx, ny);
     let segments = 80 * ny / 9;
     let theta = |k: usize| PI * k as f64 / segments as f64;
-    let ds = PI * radius / segments as f64;
-    let points: Vec<[f64; 2]> = (0..=segments)
-        .map(|k| [X0 + radius * theta(k).cos(), radius * theta(k).sin()])
-        .collect();
     let tau = |k: usize| [-theta(k).sin(), theta(k).cos()];
-    let density = |k: usize| AMPLITUDE * (2.0 * theta(k)).sin();
-    let forces: Vec<[f64; 2]> = (0..=segments)
-        .map(|k| {
-            let w = if k == 0 || k == segments { 0.5 } else { 1.0 } * ds;
-            tau(k).map(|c| w * density(k) * c)
-        })
-        .collect();
-    let n = 2 * segments;
-    let ring: Vec<[f64; 2]> = (0..n)
-        .map(|k| [X0 + radius * theta(k).cos(), radius * theta(k).sin()])
-        .collect();
-    let line_load = (0..n).map(|k| tau(k).map(|c| density(k) * c)).collect();
-    let (ib, sharp) = both(&mut flow, &points, &forces, &ring, line_load);
-    // The normal load A cos 2θ n.
     let normal = |k: usize| [theta(k).cos(), theta(k).sin()];
-    let normal_density = |k: usize| AMPLITUDE * (2.0 * theta(k)).cos();
-    let normal_forces: Vec<[f64; 2]> = (0..=segments)
-        .map(|k| {
-            let w = if k == 0 || k == segments { 0.5 } else { 1.0 } * ds;
-            normal(k).map(|c| w * normal_density(k) * c)
-        })
-        .collect();
-    let normal_load = (0..n)
-        .map(|k| normal(k).map(|c| normal_density(k) * c))
-        .collect();
-    let (ib_n, sharp_n) = both(&mut flow, &points, &normal_forces, &ring, normal_load);
+    let tangential = loaded_half_circle(
+        X0,
+        radius,
+        segments,
+        |t| [-t.sin(), t.cos()],
+        |t| AMPLITUDE * (2.0 * t).sin(),
+    );
+    let points = tangential.points.clone();
+    let (ib, sharp) = both(
+        &mut flow,
+        &points,
+        &tangential.forces,
+        &tangential.ring,
+        tangential.line_load,
+    );
+    // The normal load A cos 2θ n.
+    let loaded = loaded_half_circle(
+        X0,
+        radius,
+        segments,
+        |t| [t.cos(), t.sin()],
+        |t| AMPLITUDE * (2.0 * t).cos(),
+    );
+    let (ib_n, sharp_n) = both(
+        &mut flow,
+        &points,
+        &loaded.forces,
+        &loaded.ring,
+        loaded.line_load,
+    );
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..=segments {
         let w = if k == 0 || k == segments { 0.5 } else { 1.0 };
