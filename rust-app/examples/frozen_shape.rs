@@ -16,9 +16,9 @@
 
 use capsule::fluids::rust_fem::RustFem;
 use capsule::fluids::sharp::SharpStokes;
-use capsule_case::case::{Case, KinkCorrection};
+use capsule::run::kink_correction;
+use capsule_case::case::Case;
 use capsule_coupling::fluid::FluidSolver;
-use capsule_coupling::kink;
 use capsule_membrane::MembraneSet;
 use nalgebra::Vector2;
 
@@ -78,14 +78,7 @@ fn main() {
     let mut sharp = or_exit(SharpStokes::new(&sharp_case), "the sharp case's fluid");
     or_exit(ib.initialise(), "initialising the Rust fluid");
     let (membrane, _) = MembraneSet::from_case(&ib_case);
-    let correction = (ib_case.coupling.kink_correction == KinkCorrection::Local).then(|| {
-        let rings = membrane
-            .ranges()
-            .into_iter()
-            .map(|r| (r, membrane.kind()))
-            .collect();
-        kink::KinkCorrection::new(&ib_case.quad_mesh(), ib_case.fluid.viscosity, rings)
-    });
+    let correction = kink_correction(&ib_case, &membrane);
     let dt = ib_case.time.dt;
     println!("snapshot: ΔP ib, ΔP sharp (Pa), rel diff; RMS error / RMS |U_sharp|: tangential, normal on sides (|n_y|>0.9, nodes), ends (|n_x|>0.9), others");
     for path in &args[2..] {

@@ -346,19 +346,23 @@ fn start_fresh(
 /// The case's coupling of `membrane` to the fluid: its scheme, the domain its positions are
 /// checked against, the kinematic time scheme and the kink correction.
 fn coupler(case: &Case, membrane: &MembraneSet) -> Coupler {
-    let mesh = case.quad_mesh();
-    let kink = (case.coupling.kink_correction == KinkCorrection::Local).then(|| {
+    Coupler::new(case.coupling)
+        .with_domain(case.quad_mesh())
+        .with_time_scheme(case.fluid.time_scheme)
+        .with_kink_correction(kink_correction(case, membrane))
+}
+
+/// The case's kink correction of the membrane velocity for `membrane`'s rings
+/// (`coupling.kink_correction = "local"`), or `None`.
+pub fn kink_correction(case: &Case, membrane: &MembraneSet) -> Option<kink::KinkCorrection> {
+    (case.coupling.kink_correction == KinkCorrection::Local).then(|| {
         let rings = membrane
             .ranges()
             .into_iter()
             .map(|r| (r, membrane.kind()))
             .collect();
-        kink::KinkCorrection::new(&mesh, case.fluid.viscosity, rings)
-    });
-    Coupler::new(case.coupling)
-        .with_domain(mesh)
-        .with_time_scheme(case.fluid.time_scheme)
-        .with_kink_correction(kink)
+        kink::KinkCorrection::new(&case.quad_mesh(), case.fluid.viscosity, rings)
+    })
 }
 
 /// A restarted run: the loop's state and the fluid's from the checkpoint; the output files
