@@ -53,6 +53,7 @@
 //! channel): fluxes `flux[i·ny + k]` through the edge of column `i ∈ 0..=nx` between vertex
 //! rows `k` and `k+1` (positive along +x); nodal values `ψ[i·(ny+1) + j]`.
 
+pub mod quasi;
 pub mod spline;
 
 use capsule_case::channel::Domain;
