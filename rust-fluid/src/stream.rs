@@ -59,6 +59,7 @@ pub mod spline;
 use capsule_case::channel::Domain;
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
+use quasi::{Ghost, QuasiSpline};
 use spline::{hermite, SlopeOperator, SplineEnd};
 
 /// The nodal data of the bicubic Hermite spline: values and the three slopes in index
@@ -121,6 +122,9 @@ pub struct StreamFunction {
     edge_heights: Vec<f64>,
     along: SlopeOperator,
     across: SlopeOperator,
+    /// The quasi-interpolating B-spline along and across instead of the interpolating one
+    /// ([`StreamFunction::quasi_interpolating`]).
+    quasi: Option<(QuasiSpline, QuasiSpline)>,
 }
 
 impl StreamFunction {
@@ -151,7 +155,24 @@ impl StreamFunction {
             edge_heights,
             along: SlopeOperator::new(nx + 1, SplineEnd::NotAKnot, SplineEnd::NotAKnot),
             across: SlopeOperator::new(ny + 1, bottom, SplineEnd::Clamped),
+            quasi: None,
         }
+    }
+
+    /// The sampling of `mesh` through the quasi-interpolating cubic B-spline ([`quasi`]):
+    /// ghosts linear at the inlet and the outlet, odd about the axis of the half channel, even
+    /// (zero slope) at a wall.
+    pub fn quasi_interpolating(mesh: &QuadMesh) -> Self {
+        let mut sf = StreamFunction::new(mesh);
+        let bottom = match mesh.domain() {
+            Domain::Full => Ghost::Even,
+            _ => Ghost::Odd,
+        };
+        sf.quasi = Some((
+            QuasiSpline::new(sf.nx + 1, Ghost::Linear, Ghost::Linear),
+            QuasiSpline::new(sf.ny + 1, bottom, Ghost::Even),
+        ));
+        sf
     }
 
     /// Number of vertical edges, the length of a flux vector.
@@ -197,6 +218,32 @@ impl StreamFunction {
         let (nx, ny) = (self.nx, self.ny);
         let m = ny + 1;
         let mut h = Hermite::zeros(psi.len());
+        if let Some((along, across)) = &self.quasi {
+            // Across every column: values and slopes in η; then along every row, in ξ.
+            let (mut v_eta, mut d_eta) = (vec![0.0; psi.len()], vec![0.0; psi.len()]);
+            for i in 0..=nx {
+                let col = i * m..(i + 1) * m;
+                v_eta[col.clone()].copy_from_slice(&across.values(&psi[col.clone()]));
+                d_eta[col.clone()].copy_from_slice(&across.slopes(&psi[col]));
+            }
+            let mut row = vec![0.0; nx + 1];
+            for j in 0..m {
+                for (src, value, slope) in [
+                    (&v_eta, &mut h.value, &mut h.d_xi),
+                    (&d_eta, &mut h.d_eta, &mut h.d_xi_eta),
+                ] {
+                    for i in 0..=nx {
+                        row[i] = src[i * m + j];
+                    }
+                    let (v, d) = (along.values(&row), along.slopes(&row));
+                    for i in 0..=nx {
+                        value[i * m + j] = v[i];
+                        slope[i * m + j] = d[i];
+                    }
+                }
+            }
+            return h;
+        }
         h.value.copy_from_slice(psi);
         // ξ-slopes along every row j.
         let mut row = vec![0.0; nx + 1];
@@ -223,6 +270,35 @@ impl StreamFunction {
     fn hermite_transpose(&self, bar: &Hermite) -> Vec<f64> {
         let (nx, ny) = (self.nx, self.ny);
         let m = ny + 1;
+        if let Some((along, across)) = &self.quasi {
+            let n = bar.value.len();
+            let (mut v_eta_bar, mut d_eta_bar) = (vec![0.0; n], vec![0.0; n]);
+            let (mut row_v, mut row_d) = (vec![0.0; nx + 1], vec![0.0; nx + 1]);
+            for j in 0..m {
+                for (value, slope, out) in [
+                    (&bar.value, &bar.d_xi, &mut v_eta_bar),
+                    (&bar.d_eta, &bar.d_xi_eta, &mut d_eta_bar),
+                ] {
+                    for i in 0..=nx {
+                        row_v[i] = value[i * m + j];
+                        row_d[i] = slope[i * m + j];
+                    }
+                    let mut acc = vec![0.0; nx + 1];
+                    along.add_values_transpose(&row_v, &mut acc);
+                    along.add_slopes_transpose(&row_d, &mut acc);
+                    for i in 0..=nx {
+                        out[i * m + j] = acc[i];
+                    }
+                }
+            }
+            let mut psi_bar = vec![0.0; n];
+            for i in 0..=nx {
+                let col = i * m..(i + 1) * m;
+                across.add_values_transpose(&v_eta_bar[col.clone()], &mut psi_bar[col.clone()]);
+                across.add_slopes_transpose(&d_eta_bar[col.clone()], &mut psi_bar[col]);
+            }
+            return psi_bar;
+        }
         let mut psi_bar = bar.value.clone();
         let mut d_xi_bar = bar.d_xi.clone();
         for i in 0..=nx {
