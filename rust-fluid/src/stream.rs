@@ -160,17 +160,18 @@ impl StreamFunction {
     }
 
     /// The sampling of `mesh` through the quasi-interpolating cubic B-spline ([`quasi`]):
-    /// ghosts linear at the inlet and the outlet, odd about the axis of the half channel, even
-    /// (zero slope) at a wall.
+    /// linear continuation at the inlet and the outlet, odd about the axis of the half
+    /// channel, and at a wall zero slope with the wall's own value (no slip, and the wall a
+    /// streamline).
     pub fn quasi_interpolating(mesh: &QuadMesh) -> Self {
         let mut sf = StreamFunction::new(mesh);
         let bottom = match mesh.domain() {
-            Domain::Full => Ghost::Even,
+            Domain::Full => Ghost::Wall,
             _ => Ghost::Odd,
         };
         sf.quasi = Some((
             QuasiSpline::new(sf.nx + 1, Ghost::Linear, Ghost::Linear),
-            QuasiSpline::new(sf.ny + 1, bottom, Ghost::Even),
+            QuasiSpline::new(sf.ny + 1, bottom, Ghost::Wall),
         ));
         sf
     }

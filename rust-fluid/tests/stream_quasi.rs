@@ -58,9 +58,11 @@ fn points_at(m: &QuadMesh, n: usize, xi: (f64, f64), eta: (f64, f64), seed: u64)
 }
 
 #[test]
-fn a_stream_function_cubic_in_the_index_coordinates_is_reproduced_two_nodes_from_the_ends() {
-    // ψ = Q g(ξ) s(η/ny), bicubic in (ξ, η): the quasi-interpolant is exact for it wherever
-    // its stencils stay clear of the ghosts, i.e. in cells between nodes 2 and n − 2.
+fn a_stream_function_cubic_in_the_index_coordinates_is_reproduced_from_axis_to_wall() {
+    // ψ = Q g(ξ) s(η/ny), bicubic in (ξ, η), odd about the axis and of zero slope at the
+    // wall: the quasi-interpolant is exact for it across the whole channel (the axis's and
+    // the wall's end rules hold for it), and along it two nodes from the inlet and the
+    // outlet, where the linear continuation is not exact for a cubic g.
     let ch = seed_channel();
     let m = mesh(&ch, 30, 8);
     let q = 5e-7;
@@ -69,7 +71,7 @@ fn a_stream_function_cubic_in_the_index_coordinates_is_reproduced_two_nodes_from
     let k = m.nx as f64 / ch.length;
     let psi = |x: f64, y: f64| q * g(k * x) * profile(y / ch.height(x));
     let sf = StreamFunction::quasi_interpolating(&m);
-    let points = points_at(&m, 200, (2.0, 28.0), (2.0, 6.0), 7);
+    let points = points_at(&m, 200, (2.0, 28.0), (0.0, 6.0), 7);
     let got = sf.sample(&fluxes_of(&m, &psi), &points);
     let mut worst: f64 = 0.0;
     for (p, u) in points.iter().zip(&got) {
@@ -82,30 +84,51 @@ fn a_stream_function_cubic_in_the_index_coordinates_is_reproduced_two_nodes_from
     }
     let scale = 1.5 * q / ch.h0;
     assert!(worst < 1e-12 * scale, "worst error {worst:e} of {scale:e}");
-    // Next to the wall the even ghost is not exact for this ψ (s is not even about η̂ = 1):
-    // the same field is sampled there with an error far above round-off.
-    let near_wall = points_at(&m, 50, (2.0, 28.0), (7.0, 8.0), 8);
+    // Up to the wall too: the wall's end rule (zero slope, the wall's value) is exact for a
+    // cubic that meets it, as s does (s′(1) = 0).
+    let near_wall = points_at(&m, 100, (2.0, 28.0), (6.0, 8.0), 8);
     let got = sf.sample(&fluxes_of(&m, &psi), &near_wall);
-    let worst_wall = near_wall
-        .iter()
-        .zip(&got)
-        .map(|(p, u)| {
-            (u[0] - q * g(k * p[0]) * dprofile(p[1] / ch.height(p[0])) / ch.height(p[0])).abs()
-        })
-        .fold(0.0, f64::max);
-    assert!(worst_wall > 1e-6 * scale, "{worst_wall:e}");
+    let mut worst_wall: f64 = 0.0;
+    for (p, u) in near_wall.iter().zip(&got) {
+        let (x, y) = (p[0], p[1]);
+        let (h, dh) = (ch.height(x), ch.slope(x));
+        let e = y / h;
+        let exact_u = q * g(k * x) * dprofile(e) / h;
+        let exact_v = -(q * dg(k * x) * k * profile(e) - q * g(k * x) * dprofile(e) * e * dh / h);
+        worst_wall = worst_wall.max((u[0] - exact_u).abs().max((u[1] - exact_v).abs()));
+    }
+    assert!(
+        worst_wall < 1e-12 * scale,
+        "near the wall {worst_wall:e} of {scale:e}"
+    );
 }
 
-/// What its ghosts keep exactly, for any fluxes: `u_x = 0` at the wall (zero slope in η) and
-/// `v = 0` on the axis (ψ odd about it). What they do not: the wall is not a streamline of
-/// the B-spline (its value there mixes in the row below), so `v` at the wall is not zero —
-/// O(h²) for a smooth flow, large for random fluxes. The interpolating spline keeps both.
 #[test]
-fn zero_u_at_the_wall_and_no_flow_across_the_axis_but_the_wall_is_not_a_streamline() {
+fn no_velocity_on_the_wall_and_no_flow_across_the_axis() {
     let ch = seed_channel();
     let m = mesh(&ch, 24, 6);
+    let (nx, ny) = (m.nx, m.ny);
+    let q = 0.37;
     let mut rng = Rng(99);
-    let fluxes: Vec<f64> = (0..(m.nx + 1) * m.ny).map(|_| rng.next() - 0.5).collect();
+    // ψ at the vertices: random inside, 0 on the axis, q on the wall; its edge fluxes.
+    let psi: Vec<Vec<f64>> = (0..=nx)
+        .map(|_| {
+            (0..=ny)
+                .map(|j| match j {
+                    0 => 0.0,
+                    j if j == ny => q,
+                    _ => q * rng.next(),
+                })
+                .collect()
+        })
+        .collect();
+    let fluxes: Vec<f64> = (0..=nx)
+        .flat_map(|i| {
+            (0..ny)
+                .map(|k| psi[i][k + 1] - psi[i][k])
+                .collect::<Vec<_>>()
+        })
+        .collect();
     let sf = StreamFunction::quasi_interpolating(&m);
     let xs: Vec<f64> = (0..40)
         .map(|i| (0.01 + 0.98 * i as f64 / 39.0) * ch.length)
@@ -117,16 +140,12 @@ fn zero_u_at_the_wall_and_no_flow_across_the_axis_but_the_wall_is_not_a_streamli
         .iter()
         .map(|u| u[0].abs().max(u[1].abs()))
         .fold(0.0, f64::max);
-    let at_wall = sf.sample(&fluxes, &wall);
-    for (x, u) in xs.iter().zip(&at_wall) {
+    for (x, u) in xs.iter().zip(sf.sample(&fluxes, &wall)) {
         assert!(
-            u[0].abs() < 1e-12 * scale,
-            "u = {:e} at the wall, x = {x:e}",
-            u[0]
+            u[0].abs().max(u[1].abs()) < 1e-12 * scale,
+            "{u:?} on the wall at x = {x:e}"
         );
     }
-    let penetration = at_wall.iter().map(|u| u[1].abs()).fold(0.0, f64::max);
-    assert!(penetration > 1e-3 * scale, "{penetration:e} of {scale:e}");
     for (x, u) in xs.iter().zip(sf.sample(&fluxes, &axis)) {
         assert!(
             u[1].abs() < 1e-12 * scale,

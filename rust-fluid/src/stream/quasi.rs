@@ -31,6 +31,12 @@ pub enum Ghost {
     Even,
     /// `f_{−1} = 2f_0 − f_1`: linear continuation (the inlet and the outlet).
     Linear,
+    /// A no-slip wall kept a streamline: zero slope at the end node *and* the value there
+    /// equal to the data's. The control points are continued evenly and the end's control
+    /// point is set to `c_0 = (3f_0 − c_1)/2`, the one that makes `Ψ_0 = (2c_1 + 4c_0)/6 =
+    /// f_0`. ([`Ghost::Even`] keeps the zero slope only: its `Ψ_0` mixes in the row inside,
+    /// so the wall is not a streamline of it.)
+    Wall,
 }
 
 /// Sparse rows: `(column, weight)`.
@@ -49,7 +55,7 @@ pub struct QuasiSpline {
 fn extension(n: usize, start: Ghost, end: Ghost, r: usize) -> Vec<(usize, f64)> {
     let ghost = |g: Ghost, end_node: usize, inner: usize| match g {
         Ghost::Odd => vec![(inner, -1.0)],
-        Ghost::Even => vec![(inner, 1.0)],
+        Ghost::Even | Ghost::Wall => vec![(inner, 1.0)],
         Ghost::Linear => vec![(end_node, 2.0), (inner, -1.0)],
     };
     match r {
@@ -128,7 +134,18 @@ impl QuasiSpline {
             nodes >= 3,
             "a quasi-interpolating spline needs 3 nodes, got {nodes}"
         );
-        let control = stencil(nodes, start, end, [-1.0 / 6.0, 8.0 / 6.0, -1.0 / 6.0]);
+        let mut control = stencil(nodes, start, end, [-1.0 / 6.0, 8.0 / 6.0, -1.0 / 6.0]);
+        // A wall's control point: (3 f_end − c_inner)/2.
+        for (g, end_node, inner) in [(start, 0, 1), (end, nodes - 1, nodes - 2)] {
+            if g == Ghost::Wall {
+                let row = merged(
+                    std::iter::once((end_node, 1.5))
+                        .chain(control[inner].iter().map(|&(j, w)| (j, -0.5 * w)))
+                        .collect(),
+                );
+                control[end_node] = row;
+            }
+        }
         let value = stencil(nodes, start, end, [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0]);
         let slope = stencil(nodes, start, end, [-0.5, 0.0, 0.5]);
         QuasiSpline {
@@ -243,11 +260,29 @@ mod tests {
     }
 
     #[test]
+    fn a_wall_end_keeps_the_value_and_a_zero_slope_and_the_interior_exactness() {
+        let s = QuasiSpline::new(N, Ghost::Odd, Ghost::Wall);
+        let any = samples(|t| (0.9 * t).sin() + 0.1 * t);
+        assert!((s.values(&any)[N - 1] - any[N - 1]).abs() < 1e-14);
+        assert!(s.slopes(&any)[N - 1].abs() < 1e-14);
+        let p = |t: f64| 0.3 * t - 0.02 * t.powi(3);
+        let v = s.values(&samples(p));
+        for (i, v) in v.iter().enumerate().take(N - 3).skip(2) {
+            assert!((v - p(i as f64)).abs() < 1e-12, "value at {i}");
+        }
+        let both = QuasiSpline::new(N, Ghost::Wall, Ghost::Wall);
+        let v = both.values(&any);
+        assert!((v[0] - any[0]).abs() < 1e-14 && (v[N - 1] - any[N - 1]).abs() < 1e-14);
+    }
+
+    #[test]
     fn the_transposes_are_the_transposes() {
         for (start, end) in [
             (Ghost::Odd, Ghost::Even),
             (Ghost::Even, Ghost::Even),
             (Ghost::Linear, Ghost::Linear),
+            (Ghost::Odd, Ghost::Wall),
+            (Ghost::Wall, Ghost::Wall),
         ] {
             let s = QuasiSpline::new(N, start, end);
             let f = samples(|t| (1.3 * t).cos() + 0.2 * t);
