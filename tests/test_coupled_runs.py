@@ -233,6 +233,36 @@ def test_cross_check_with_the_kink_correction(capsule_bin, private_tmp, tmp_path
     assert_no_orphans(private_tmp)
 
 
+@pytest.mark.parametrize("name, shift", [("fig3_coarse", 2.31e-3), ("capsule_full", 2.29e-4)])
+def test_cross_check_with_the_quasi_interpolating_spline(capsule_bin, private_tmp, tmp_path, name,
+                                                         shift):
+    """``coupling.stream_spline = "quasi-interpolating"`` (with the kink correction, whose
+    ``c`` is the spline's own): both fluids build the same B-spline operators, on the half
+    channel's odd axis and on the full channel's two walls, so the cross-check passes at its
+    tolerances (4e-13 seen), while the spline moves the final ΔP by ``shift`` (+0.231 %,
+    +0.023 %: over two hundred times the tolerance) against the interpolating spline."""
+    plain = (REPO / "cases" / "ci" / f"{name}.toml").read_text()
+    interpolating = tmp_path / "interpolating.toml"
+    interpolating.write_text(plain + '\n[coupling]\nkink_correction = "local"\n')
+    case = tmp_path / "quasi.toml"
+    case.write_text(plain + '\n[coupling]\nkink_correction = "local"\n'
+                    'stream_spline = "quasi-interpolating"\n')
+    out = tmp_path / "cc"
+    report, got = passed_cross_check(capsule_bin, private_tmp, case, out)
+    assert got["peak ΔP"] <= 1e-6 and got["ΔP(t)"] <= 1e-6 and got["membrane positions"] <= 1e-6
+    assert report["passed"]
+    base = tmp_path / "base"
+    subprocess.run([capsule_bin, "run", interpolating, "--fluid", "rust", "--out", base,
+                    "--quiet"], check=True, capture_output=True)
+    p_base = read_timeseries(base)[-1]["inlet_pressure_pa"]
+    for which in ("rust", "fenicsx"):
+        coupling = read_summary(out / which)["settings"]["coupling"]
+        assert coupling["stream_spline"] == "quasi-interpolating"
+        p = read_timeseries(out / which)[-1]["inlet_pressure_pa"]
+        assert abs(p / p_base - 1 - shift) < 0.1 * abs(shift), (which, p, p_base)
+    assert_no_orphans(private_tmp)
+
+
 @pytest.mark.parametrize("name", ["law_neo_hookean", "law_skalak", "bending"])
 def test_cross_check_of_the_membrane_law_ci_cases(capsule_bin, private_tmp, tmp_path, name):
     """The CI-sized membrane-law scenes (cases/ci/<name>.toml): the forces of the neo-Hookean

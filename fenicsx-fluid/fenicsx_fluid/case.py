@@ -25,7 +25,7 @@ from typing import Optional
 
 #: The schema version of the resolved case JSON this module reads (Rust:
 #: ``capsule_case::case::resolved::SCHEMA_VERSION``).
-SCHEMA_VERSION = 5
+SCHEMA_VERSION = 6
 
 
 class CaseError(ValueError):
@@ -180,11 +180,13 @@ class Coupling:
     reuse: int
     filter: float
     max_retries: int
-    #: How the membrane velocity is sampled (``basis``, ``stream-function``) and the forces
+    #: How the membrane velocity is sampled (``basis``, ``stream-function``), the stream
+    #: function's spline (``interpolating``, ``quasi-interpolating``) and the forces
     #: spread (``adjoint``, ``basis``); the kink correction of the membrane velocity (``none``,
     #: ``local``: applied by the coupling on the membrane side, not here); the velocity
     #: predictor of the first iterate.
     sampling: str
+    stream_spline: str
     spreading: str
     kink_correction: str
     predictor: str

@@ -171,6 +171,7 @@ class FluidSolver:
             case.sampling, case.spreading, self.cm, self.W,
             lambda x: ch.height(x / UNITS.length) * UNITS.length,
             lambda x: ch.slope(x / UNITS.length),
+            stream_spline=case.coupling.stream_spline,
         )
         self._x_mm = np.empty((0, 2))
         self._pressure_gauge = None

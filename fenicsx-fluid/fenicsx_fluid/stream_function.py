@@ -14,6 +14,14 @@ the same definition as the Rust fluid's ``rust-fluid/src/stream.rs`` (docs/ARCHI
    1-D spline systems with not-a-knot ends at the inlet and the outlet, a natural end on the
    axis of the half channel (ψ odd about it) and zero slope at a wall (no slip) — both ends of
    a column of the full channel.
+   With ``spline = "quasi-interpolating"`` (``coupling.stream_spline``) the Hermite data are
+   instead those of the quasi-interpolating cubic B-spline of each direction
+   (:class:`QuasiSpline`, ``rust-fluid/src/stream/quasi.rs``): control points
+   ``(−ψ_{i−1} + 8ψ_i − ψ_{i+1})/6``, nodal values ``(c_{i−1} + 4c_i + c_{i+1})/6`` and slopes
+   ``(c_{i+1} − c_{i−1})/2``, the data continued past each end by a ghost node: linearly at
+   the inlet and the outlet, oddly about the axis, and at a wall evenly with the wall's
+   control point ``(3ψ_w − c_inner)/2`` (zero slope and the wall's own value: no slip and the
+   wall a streamline).
 3. The velocity is the curl through the map: ``u = Ψ_η·ny/H``,
    ``v = −Ψ_ξ·nx/L + Ψ_η·(η − j_a) H′/H`` — divergence-free pointwise and C¹.
 
@@ -87,6 +95,52 @@ def slope_operator(nodes: int, start: str, end: str) -> np.ndarray:
     return SlopeOperator(nodes, start, end).dense
 
 
+#: The ghost rules of :class:`QuasiSpline` (``rust-fluid/src/stream/quasi.rs``'s ``Ghost``).
+ODD, EVEN, LINEAR, WALL = "odd", "even", "linear", "wall"
+
+
+class QuasiSpline:
+    """The value and slope operators ``V``, ``D`` (nodes × nodes, sparse) of the
+    quasi-interpolating cubic B-spline on ``nodes`` unit-spaced nodes with the ghost rules
+    ``start`` and ``end`` (:data:`ODD`, :data:`EVEN`, :data:`LINEAR`, :data:`WALL`): the
+    same construction as the Rust fluid's ``QuasiSpline``. Inside, ``V`` is the stencil
+    ``(−1, 4, 30, 4, −1)/36`` and ``D`` ``(1, −8, 0, 8, −1)/12``."""
+
+    def __init__(self, nodes: int, start: str, end: str):
+        import scipy.sparse
+
+        if nodes < 3:
+            raise ValueError(f"a quasi-interpolating spline needs 3 nodes, got {nodes}")
+        for kind in (start, end):
+            if kind not in (ODD, EVEN, LINEAR, WALL):
+                raise ValueError(f"unknown ghost rule {kind!r}")
+        n = nodes
+        # The ghost continuation: nodes −1, 0, …, n from the data.
+        E = np.zeros((n + 2, n))
+        E[1:n + 1] = np.eye(n)
+        for row, end_node, inner, kind in ((0, 0, 1, start), (n + 1, n - 1, n - 2, end)):
+            if kind == ODD:
+                E[row, inner] = -1.0
+            elif kind in (EVEN, WALL):
+                E[row, inner] = 1.0
+            else:
+                E[row, end_node], E[row, inner] = 2.0, -1.0
+
+        def stencil(w):
+            return w[0] * E[:n] + w[1] * E[1:n + 1] + w[2] * E[2:]
+
+        control = stencil((-1.0 / 6.0, 8.0 / 6.0, -1.0 / 6.0))
+        for kind, end_node, inner in ((start, 0, 1), (end, n - 1, n - 2)):
+            if kind == WALL:  # c_w = (3 f_w − c_inner)/2: the wall's value kept
+                row = -0.5 * control[inner]
+                row[end_node] += 1.5
+                control[end_node] = row
+        value = stencil((1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0)) @ control
+        slope = stencil((-0.5, 0.0, 0.5)) @ control
+        self.value = scipy.sparse.csr_matrix(value)
+        self.slope = scipy.sparse.csr_matrix(slope)
+
+
 def hermite(t: np.ndarray):
     """The cubic Hermite basis ``[h00, h10, h01, h11]`` on [0, 1] at ``t`` (n,) and its
     derivative: two (n, 4) arrays."""
@@ -100,11 +154,17 @@ class StreamFunction:
     """The stream-function sampling of the structured channel mesh: ``nx`` columns, ``ny``
     cells between the axis and the wall (``2ny`` rows in the ``"full"`` domain), ``length`` L,
     ``edge_heights`` (nx+1, rows) of the vertical edges, and the wall ``height(x)`` and
-    ``slope(x)`` (vectorised, in the same length unit as the points)."""
+    ``slope(x)`` (vectorised, in the same length unit as the points), through the spline
+    ``spline`` (``"interpolating"`` or ``"quasi-interpolating"``)."""
 
-    def __init__(self, nx, ny, length, edge_heights, height, slope, domain="half"):
+    def __init__(self, nx, ny, length, edge_heights, height, slope, domain="half",
+                 spline="interpolating"):
         if domain not in ("half", "full"):
             raise ValueError(f"domain = {domain!r}: expected 'half' or 'full'")
+        if spline not in ("interpolating", "quasi-interpolating"):
+            raise ValueError(f"coupling.stream_spline = {spline!r}: expected 'interpolating' "
+                             "or 'quasi-interpolating'")
+        self.spline = spline
         self.nx, self.ny, self.length = int(nx), int(ny), float(length)
         self.domain = domain
         self.rows = 2 * self.ny if domain == "full" else self.ny
@@ -114,6 +174,10 @@ class StreamFunction:
         self.along = SlopeOperator(self.nx + 1, NOT_A_KNOT, NOT_A_KNOT)
         bottom = CLAMPED if domain == "full" else NATURAL
         self.across = SlopeOperator(self.rows + 1, bottom, CLAMPED)
+        self.quasi = None
+        if spline == "quasi-interpolating":
+            self.quasi = (QuasiSpline(self.nx + 1, LINEAR, LINEAR),
+                          QuasiSpline(self.rows + 1, WALL if domain == "full" else ODD, WALL))
         self._last_stencil = None  # (points, stencil): a trial samples and spreads at the same ones
 
     def nodal_psi(self, flux):
@@ -124,6 +188,11 @@ class StreamFunction:
 
     def hermite_data(self, psi):
         """(value, ψ_ξ, ψ_η, ψ_ξη) at the vertices."""
+        if self.quasi is not None:
+            along, across = self.quasi
+            v_eta, d_eta = (across.value @ psi.T).T, (across.slope @ psi.T).T
+            return (along.value @ v_eta, along.slope @ v_eta,
+                    along.value @ d_eta, along.slope @ d_eta)
         d_xi = self.along @ psi
         return psi, d_xi, (self.across @ psi.T).T, (self.across @ d_xi.T).T
 
@@ -185,6 +254,12 @@ class StreamFunction:
         value_bar, d_xi_bar, d_eta_bar, d_xi_eta_bar = (
             np.bincount(index, weights=w[:, d], minlength=size).reshape(self.nx + 1, self.rows + 1)
             for d in range(4))
+        if self.quasi is not None:
+            along, across = self.quasi
+            v_eta_bar = along.value.T @ value_bar + along.slope.T @ d_xi_bar
+            d_eta_bar = along.value.T @ d_eta_bar + along.slope.T @ d_xi_eta_bar
+            psi_bar = (across.value.T @ v_eta_bar.T + across.slope.T @ d_eta_bar.T).T
+            return np.cumsum(psi_bar[:, :0:-1], axis=1)[:, ::-1]
         d_xi_total = d_xi_bar + self.across.transpose_apply(d_xi_eta_bar.T).T
         psi_bar = (value_bar + self.along.transpose_apply(d_xi_total)
                    + self.across.transpose_apply(d_eta_bar.T).T)

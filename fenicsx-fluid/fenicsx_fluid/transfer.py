@@ -76,9 +76,10 @@ class EdgeFluxes:
 
 class Transfer:
     """Sampling and spreading of one solver; ``channel_mm`` gives the wall ``height(x)`` and
-    ``slope(x)`` with lengths in mm."""
+    ``slope(x)`` with lengths in mm; ``stream_spline`` the stream function's spline."""
 
-    def __init__(self, sampling: str, spreading: str, cm, W, height_mm, slope):
+    def __init__(self, sampling: str, spreading: str, cm, W, height_mm, slope,
+                 stream_spline: str = "interpolating"):
         if sampling not in ("basis", "stream-function"):
             raise ValueError(f"coupling.sampling = {sampling!r}: expected basis or stream-function")
         if spreading not in ("adjoint", "basis"):
@@ -89,7 +90,8 @@ class Transfer:
         if sampling == "stream-function":
             self.edges = EdgeFluxes(cm, W)
             self.stream = StreamFunction(cm.nx, cm.ny, cm.column_x[-1], self.edges.edge_heights,
-                                         height_mm, slope, domain=cm.domain)
+                                         height_mm, slope, domain=cm.domain,
+                                         spline=stream_spline)
 
     @property
     def adjoint_stream_function(self) -> bool:

@@ -113,9 +113,12 @@ def test_a_mesh_of_the_other_domain_is_refused(make_mesh, resolved):
         FluidSolver(resolved(case_path), half_dir)
 
 
-def test_stream_function_of_a_symmetric_field_is_the_half_channels():
+@pytest.mark.parametrize("spline", ["interpolating", "quasi-interpolating"])
+def test_stream_function_of_a_symmetric_field_is_the_half_channels(spline):
     """ψ = q s(η̂), s odd with zero slope at η̂ = ±1 (no flux through the walls): the clamped
-    spline of the full channel is odd, so it has the half channel's natural end on the axis."""
+    spline of the full channel is odd, so it has the half channel's natural end on the axis;
+    the quasi-interpolating one's odd ghost on the axis is what the symmetric data continue to
+    across it, and its wall rule is the same at both walls."""
     nx, ny, length = 27, 4, 4.5
     height = lambda x: 0.5 * (1.43 + 0.57 * np.cos(2 * np.pi * x / length))
     slope = lambda x: -0.5 * 0.57 * 2 * np.pi / length * np.sin(2 * np.pi * x / length)
@@ -133,8 +136,8 @@ def test_stream_function_of_a_symmetric_field_is_the_half_channels():
 
     fh, eh = fluxes(ny, 0)
     ff, ef = fluxes(2 * ny, ny)
-    half = StreamFunction(nx, ny, length, eh, height, slope)
-    fullsf = StreamFunction(nx, ny, length, ef, height, slope, domain="full")
+    half = StreamFunction(nx, ny, length, eh, height, slope, spline=spline)
+    fullsf = StreamFunction(nx, ny, length, ef, height, slope, domain="full", spline=spline)
     rng = np.random.default_rng(5)
     x = 0.02 * length + 0.96 * length * rng.random(200)
     up = np.column_stack([x, 0.97 * rng.random(200) * height(x)])

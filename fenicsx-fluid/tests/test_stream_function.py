@@ -6,6 +6,7 @@ import json
 import pathlib
 
 import numpy as np
+import pytest
 
 from fenicsx_fluid.stream_function import CLAMPED, NATURAL, NOT_A_KNOT, StreamFunction, slope_operator
 
@@ -20,30 +21,41 @@ def cosine_wall(hs, h0, length):
     return height, slope
 
 
-def from_vectors():
+def from_vectors(spline="interpolating"):
     v = json.loads(VECTORS.read_text())
     ch = v["channel"]
     height, slope = cosine_wall(ch["hs"], ch["h0"], ch["length"])
     nx, ny = v["nx"], v["ny"]
     sf = StreamFunction(nx, ny, ch["length"], np.reshape(v["edge_heights"], (nx + 1, ny)),
-                        height, slope)
+                        height, slope, spline=spline)
     return sf, v
 
 
-def test_the_rust_fluids_vectors_are_reproduced():
-    sf, v = from_vectors()
+@pytest.mark.parametrize("spline, prefix", [("interpolating", ""),
+                                            ("quasi-interpolating", "quasi_")])
+def test_the_rust_fluids_vectors_are_reproduced(spline, prefix):
+    sf, v = from_vectors(spline)
     nx, ny = v["nx"], v["ny"]
     flux = np.reshape(v["fluxes"], (nx + 1, ny))
     u = sf.sample(flux, np.array(v["points"]))
-    expected = np.array(v["velocities"])
+    expected = np.array(v[prefix + "velocities"])
     assert np.abs(u - expected).max() <= 1e-12 * np.abs(expected).max()
     loads = sf.spread(np.array(v["points"]), np.array(v["forces"]))
-    expected = np.reshape(v["loads"], (nx + 1, ny))
+    expected = np.reshape(v[prefix + "loads"], (nx + 1, ny))
     assert np.abs(loads - expected).max() <= 1e-12 * np.abs(expected).max()
 
 
-def test_spreading_is_the_transpose_of_sampling():
-    sf, v = from_vectors()
+def test_the_two_splines_differ_on_these_vectors():
+    """The quasi-interpolating vectors are not the interpolating ones again (so the test above
+    tells the splines apart): they differ by more than 1 % of the velocities."""
+    v = json.loads(VECTORS.read_text())
+    a, b = np.array(v["velocities"]), np.array(v["quasi_velocities"])
+    assert np.abs(a - b).max() > 1e-2 * np.abs(a).max()
+
+
+@pytest.mark.parametrize("spline", ["interpolating", "quasi-interpolating"])
+def test_spreading_is_the_transpose_of_sampling(spline):
+    sf, v = from_vectors(spline)
     rng = np.random.default_rng(5)
     flux = rng.standard_normal((sf.nx + 1, sf.ny))
     points, forces = np.array(v["points"]), rng.standard_normal((len(v["points"]), 2))

@@ -361,7 +361,12 @@ pub fn kink_correction(case: &Case, membrane: &MembraneSet) -> Option<kink::Kink
             .into_iter()
             .map(|r| (r, membrane.kind()))
             .collect();
-        kink::KinkCorrection::new(&case.quad_mesh(), case.fluid.viscosity, rings)
+        kink::KinkCorrection::new(
+            &case.quad_mesh(),
+            case.fluid.viscosity,
+            case.coupling.stream_spline,
+            rings,
+        )
     })
 }
 

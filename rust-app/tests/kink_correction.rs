@@ -19,7 +19,7 @@ mod example;
 #[path = "../../rust-fluid/examples/near_wall_mobility.rs"]
 mod near_wall;
 
-use capsule_case::case::{MeshSpec, Sampling, Spreading};
+use capsule_case::case::{MeshSpec, Sampling, Spreading, StreamSpline};
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_coupling::kink::{coefficient, KinkCorrection, COEFFICIENT};
@@ -27,6 +27,7 @@ use capsule_membrane::RingKind;
 use example::{load_velocity, load_velocity_on, Load, COARSE_SEGMENTS};
 use nalgebra::Vector2;
 use std::f64::consts::PI;
+use std::ops::Range;
 
 const RADIUS: f64 = 0.2e-3;
 const X0: f64 = 0.75e-3;
@@ -36,7 +37,7 @@ const VISCOSITY: f64 = 1e-3;
 
 /// The correction's velocity at the coarse nodes, computed on level `level`'s own nodes and
 /// nodal forces (`f = A sin 2θ τ` lumped as `F_k = f(θ_k)Δs_k`, as in the example).
-fn correction(level: usize, nx_per_ny: usize) -> Vec<Vector2<f64>> {
+fn correction(spline: StreamSpline, level: usize, nx_per_ny: usize) -> Vec<Vector2<f64>> {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
     let mesh = QuadMesh::channel(
@@ -63,7 +64,12 @@ fn correction(level: usize, nx_per_ny: usize) -> Vec<Vector2<f64>> {
             Vector2::new(-th.sin(), th.cos()) * (w * AMPLITUDE * (2.0 * th).sin())
         })
         .collect();
-    let kink = KinkCorrection::new(&mesh, VISCOSITY, vec![(0..segments + 1, RingKind::Half)]);
+    let kink = KinkCorrection::new(
+        &mesh,
+        VISCOSITY,
+        spline,
+        vec![(0..segments + 1, RingKind::Half)],
+    );
     let du = kink.velocity(&x, &f);
     (0..=COARSE_SEGMENTS).map(|k| du[k << level]).collect()
 }
@@ -77,15 +83,16 @@ struct Errors {
     rms: (f64, f64),
 }
 
-fn errors(level: usize, nx_per_ny: usize, reference: &[[f64; 2]]) -> Errors {
+fn errors(spline: StreamSpline, level: usize, nx_per_ny: usize, reference: &[[f64; 2]]) -> Errors {
     let u = load_velocity_on(
         Sampling::StreamFunction,
+        spline,
         Spreading::Adjoint,
         Load::Tangential,
         level,
         nx_per_ny,
     );
-    let du = correction(level, nx_per_ny);
+    let du = correction(spline, level, nx_per_ny);
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let ny = 9usize << level;
     let (mut eq, mut qq) = (0.0, 0.0);
@@ -118,18 +125,19 @@ fn errors(level: usize, nx_per_ny: usize, reference: &[[f64; 2]]) -> Errors {
     }
 }
 
-/// The checks of both calibration tests on levels ny = 9 and 18 of `nx = nx_per_ny·ny`: the
-/// circle's `c` within 5 % of `expected`, the modal error cut by at least 20 and the RMS
-/// tangential error by at least 3.
-fn check_levels(nx_per_ny: usize, expected: f64) {
+/// The checks of the calibration tests on `levels` (0: ny = 9, 1: ny = 18) of `nx = nx_per_ny·ny` through
+/// the stream function's spline `spline`: the circle's `c` within 5 % of `expected`, the modal
+/// error cut by at least 20 and the RMS tangential error by at least 3. (The reference is the
+/// interpolating spline's kink-free solve whatever `spline`: it is the mesh's limit.)
+fn check_levels(spline: StreamSpline, levels: Range<usize>, nx_per_ny: usize, expected: f64) {
     let reference = load_velocity(
         Sampling::StreamFunction,
         Spreading::Adjoint,
         Load::TangentialCorrected,
         2,
     );
-    for level in 0..2 {
-        let e = errors(level, nx_per_ny, &reference);
+    for level in levels {
+        let e = errors(spline, level, nx_per_ny, &reference);
         println!(
             "ny = {}, nx = {nx_per_ny}·ny: c = {:.4} (the code's {expected:.4}); modal error \
              {:+.3e} → {:+.3e}; RMS tangential error {:.3e} → {:.3e} m/s",
@@ -163,7 +171,7 @@ fn check_levels(nx_per_ny: usize, expected: f64) {
 
 #[test]
 fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed_circle() {
-    check_levels(9, COEFFICIENT);
+    check_levels(StreamSpline::Interpolating, 0..2, 9, COEFFICIENT);
 }
 
 /// On cells as flat as the throat's (`nx = 4·ny`: Δx/Δy = 2.62 at the circle's centre) the
@@ -174,9 +182,35 @@ fn the_kink_correction_removes_the_tangential_loads_first_order_error_on_a_fixed
 #[test]
 fn on_flat_cells_the_coefficient_is_the_calibrated_one_for_their_shape() {
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
-    let expected = coefficient((4.5e-3 / 4.0) / channel.height(X0));
+    let expected = coefficient(
+        StreamSpline::Interpolating,
+        (4.5e-3 / 4.0) / channel.height(X0),
+    );
     assert!(expected > 1.05 * COEFFICIENT, "{expected}");
-    check_levels(4, expected);
+    check_levels(StreamSpline::Interpolating, 0..2, 4, expected);
+}
+
+/// The quasi-interpolating spline's `c` (`kink::QUASI_ASPECT_CALIBRATION`), nearly twice the
+/// interpolating one's (which would fail by 45 %), is what the circle measures through it: on
+/// square cells 0.1435 and 0.1458 on ny = 9 and 18 (the table's 0.1461), and on cells as flat
+/// as the throat's 0.1468 on ny = 18 (the table's 0.1512; ny = 9, 36×9 cells, is 13 % low,
+/// as in the calibration, and is not checked). The correction cuts the modal error by more
+/// than 20 and the RMS tangential error by 20–24 on square cells (5.3e-6 → 2.2e-7 m/s on
+/// ny = 9), against 6.1 and 4.6 for the interpolating spline: its per-node scatter is less.
+#[test]
+fn the_quasi_interpolating_spline_has_its_own_calibrated_coefficient() {
+    let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
+    let square = coefficient(
+        StreamSpline::QuasiInterpolating,
+        0.5e-3 / channel.height(X0),
+    );
+    assert!(square > 1.8 * COEFFICIENT, "{square}");
+    check_levels(StreamSpline::QuasiInterpolating, 0..2, 9, square);
+    let flat = coefficient(
+        StreamSpline::QuasiInterpolating,
+        (4.5e-3 / 4.0) / channel.height(X0),
+    );
+    check_levels(StreamSpline::QuasiInterpolating, 1..2, 4, flat);
 }
 
 /// The calibration against a second, independent reference: the sharp solver on the same

@@ -187,6 +187,17 @@ fn malformed() -> Vec<(String, String, &'static str)> {
         "[coupling]\nsampling = \"basis\"\nkink_correction = \"local\"\n[output]",
         "coupling.kink_correction",
     );
+    bad(
+        "[output]",
+        "[coupling]\nstream_spline = \"b-spline\"\n[output]",
+        "coupling.stream_spline",
+    );
+    // The spline is the stream function's: refused with the basis sampling.
+    bad(
+        "[output]",
+        "[coupling]\nsampling = \"basis\"\nstream_spline = \"quasi-interpolating\"\n[output]",
+        "coupling.stream_spline",
+    );
     out
 }
 

@@ -174,6 +174,28 @@ pub enum Sampling {
     StreamFunction,
 }
 
+/// The spline through the stream function's nodal values (`coupling.stream_spline`, with
+/// `sampling = "stream-function"`; docs/PHYSICS.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StreamSpline {
+    /// The bicubic spline through the nodal values: its kernel changes shape with a point's
+    /// position in its cell, and the membrane velocity's error with it.
+    Interpolating,
+    /// The quasi-interpolating cubic B-spline: the same kernel everywhere, exact for cubics,
+    /// C² (docs/STUDIES.md §3, "A smoothing spline for the stream function").
+    QuasiInterpolating,
+}
+
+impl StreamSpline {
+    pub fn name(self) -> &'static str {
+        match self {
+            StreamSpline::Interpolating => "interpolating",
+            StreamSpline::QuasiInterpolating => "quasi-interpolating",
+        }
+    }
+}
+
 /// The first iterate of a coupled step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -354,6 +376,8 @@ pub struct Coupling {
     pub max_retries: usize,
     /// The membrane velocity from the fluid.
     pub sampling: Sampling,
+    /// The stream function's spline (used with `sampling = StreamFunction` only).
+    pub stream_spline: StreamSpline,
     /// The membrane forces into the fluid.
     pub spreading: Spreading,
     /// The correction of the membrane velocity for the tangential load's kink.

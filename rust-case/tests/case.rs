@@ -112,6 +112,7 @@ fn defaults_are_those_of_case_format() {
     assert_eq!(json["coupling"]["scheme"], "iqn-imvj");
     assert_eq!(json["coupling"]["sampling"], "stream-function");
     assert_eq!(json["coupling"]["spreading"], "adjoint");
+    assert_eq!(json["coupling"]["stream_spline"], "interpolating");
     assert_eq!(json["coupling"]["kink_correction"], "none");
     assert_eq!(json["coupling"]["predictor"], "constant-velocity");
     assert_eq!(case.coupling.tolerance, 1.0e-3);

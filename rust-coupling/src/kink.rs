@@ -52,6 +52,7 @@
 //! a frozen shape"). It is calibrated for the stream-function sampling with adjoint
 //! spreading only; the case validation refuses other transfers.
 
+use capsule_case::case::StreamSpline;
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_membrane::RingKind;
@@ -81,10 +82,31 @@ pub const ASPECT_CALIBRATION: [(f64, f64); 5] = [
     (3.499, 0.0885),
 ];
 
-/// `c` for cells of aspect `Δx/Δy`: [`ASPECT_CALIBRATION`] interpolated linearly in
+/// `c` of the quasi-interpolating spline (`coupling.stream_spline = "quasi-interpolating"`)
+/// against the cells' aspect, measured as [`ASPECT_CALIBRATION`] is,
+/// `tangential_mobility -- --spline quasi-interpolating --nx-per-ny k` for k = 18, 9, 6, 4, 3
+/// (2026-12-22; the mean of ny = 36 and 72, which agree within 0.3 %; ny = 9 and 18 within
+/// 3 % except the flattest two at ny = 9, 13 and 27 % low). Nearly twice the interpolating
+/// spline's (its kernel is wider: the B-spline's support is four cells) and nearly the same on
+/// every shape, 0.146–0.152; per node the ratio scatters by ±7 % on the finest level, against
+/// ±25 % for the interpolating spline, whose kernel changes shape with a node's position in
+/// its cell.
+pub const QUASI_ASPECT_CALIBRATION: [(f64, f64); 5] = [
+    (0.583, 0.1491),
+    (1.166, 0.1461),
+    (1.749, 0.1482),
+    (2.624, 0.1512),
+    (3.499, 0.1518),
+];
+
+/// `c` for cells of aspect `Δx/Δy` under the stream function's spline `spline`: its table
+/// ([`ASPECT_CALIBRATION`], [`QUASI_ASPECT_CALIBRATION`]) interpolated linearly in
 /// `ln(Δx/Δy)`, held at its end values outside 0.58 … 3.5 (not measured there).
-pub fn coefficient(aspect: f64) -> f64 {
-    let table = &ASPECT_CALIBRATION;
+pub fn coefficient(spline: StreamSpline, aspect: f64) -> f64 {
+    let table = match spline {
+        StreamSpline::Interpolating => &ASPECT_CALIBRATION,
+        StreamSpline::QuasiInterpolating => &QUASI_ASPECT_CALIBRATION,
+    };
     let r = aspect.clamp(table[0].0, table[table.len() - 1].0);
     for pair in table.windows(2) {
         let ((r0, c0), (r1, c1)) = (pair[0], pair[1]);
@@ -100,6 +122,8 @@ pub fn coefficient(aspect: f64) -> f64 {
 #[derive(Clone, Debug)]
 pub struct KinkCorrection {
     viscosity: f64,
+    /// The stream function's spline, whose `c` the correction uses.
+    spline: StreamSpline,
     /// `Δx = L/nx`.
     dx: f64,
     /// The mesh's channel (for `H(x)`) and its cells across, `ny` (`Δy = H(x)/ny`).
@@ -110,11 +134,18 @@ pub struct KinkCorrection {
 }
 
 impl KinkCorrection {
-    /// The correction with the calibrated [`coefficient`] on `mesh`, for a fluid of
-    /// viscosity `viscosity` (Pa·s) and membranes laid out as `rings`.
-    pub fn new(mesh: &QuadMesh, viscosity: f64, rings: Vec<(Range<usize>, RingKind)>) -> Self {
+    /// The correction with the calibrated [`coefficient`] of the stream function's spline
+    /// `spline` on `mesh`, for a fluid of viscosity `viscosity` (Pa·s) and membranes laid out
+    /// as `rings`.
+    pub fn new(
+        mesh: &QuadMesh,
+        viscosity: f64,
+        spline: StreamSpline,
+        rings: Vec<(Range<usize>, RingKind)>,
+    ) -> Self {
         KinkCorrection {
             viscosity,
+            spline,
             dx: mesh.channel.length / mesh.nx as f64,
             channel: mesh.channel.clone(),
             ny: mesh.ny,
@@ -136,7 +167,7 @@ impl KinkCorrection {
     /// `c·h_n` at `x` for the normal `n` (m): the local mobility's length.
     fn mobility_length(&self, x: &Vector2<f64>, n: &Vector2<f64>) -> f64 {
         let (dx, dy) = self.cell(x);
-        coefficient(dx / dy) * self.normal_cell_size(x, n)
+        coefficient(self.spline, dx / dy) * self.normal_cell_size(x, n)
     }
 
     /// The velocity the correction adds at positions `x` under nodal forces `f` (N/m).
@@ -252,7 +283,12 @@ mod tests {
         } else {
             RingKind::Half
         };
-        KinkCorrection::new(&mesh(), 1e-3, vec![(0..n, kind)])
+        KinkCorrection::new(
+            &mesh(),
+            1e-3,
+            StreamSpline::Interpolating,
+            vec![(0..n, kind)],
+        )
     }
 
     #[test]
@@ -379,7 +415,11 @@ mod tests {
             let normal = Vector2::new(theta(k).cos(), theta(k).sin());
             let (dx, dy) = c.cell(&x[k]);
             let h = c.normal_cell_size(&x[k], &normal);
-            let expected = coefficient(dx / dy) * h * amplitude * (2.0 * theta(k)).sin() / mu;
+            let expected = coefficient(StreamSpline::Interpolating, dx / dy)
+                * h
+                * amplitude
+                * (2.0 * theta(k)).sin()
+                / mu;
             worst = worst.max((du[k].dot(&tau(k)) - expected).abs());
         }
         let scale = COEFFICIENT * 0.2e-3 * amplitude / mu;
@@ -390,19 +430,25 @@ mod tests {
     /// of two nodes is their geometric mean), the end values outside, and the throat's value.
     #[test]
     fn the_coefficient_follows_its_calibration_table() {
-        for &(r, c) in &ASPECT_CALIBRATION {
-            assert!((coefficient(r) - c).abs() < 1e-15, "r = {r}");
+        for (spline, table) in [
+            (StreamSpline::Interpolating, &ASPECT_CALIBRATION),
+            (StreamSpline::QuasiInterpolating, &QUASI_ASPECT_CALIBRATION),
+        ] {
+            let coefficient = |r| coefficient(spline, r);
+            for &(r, c) in table {
+                assert!((coefficient(r) - c).abs() < 1e-15, "r = {r}");
+            }
+            for pair in table.windows(2) {
+                let ((r0, c0), (r1, c1)) = (pair[0], pair[1]);
+                let mid = coefficient((r0 * r1).sqrt());
+                assert!((mid - 0.5 * (c0 + c1)).abs() < 1e-15, "{r0}–{r1}: {mid}");
+            }
+            assert_eq!(coefficient(0.1), table[0].1);
+            assert_eq!(coefficient(10.0), table[4].1);
         }
-        for pair in ASPECT_CALIBRATION.windows(2) {
-            let ((r0, c0), (r1, c1)) = (pair[0], pair[1]);
-            let mid = coefficient((r0 * r1).sqrt());
-            assert!((mid - 0.5 * (c0 + c1)).abs() < 1e-15, "{r0}–{r1}: {mid}");
-        }
-        assert_eq!(coefficient(0.1), 0.0836);
-        assert_eq!(coefficient(10.0), 0.0885);
         // The seed channel on nx = 9·ny: Δx/Δy = 2.33 in the throat, where c is 9 % above
         // the square cells'.
-        let throat = coefficient(0.5 / 0.215);
+        let throat = coefficient(StreamSpline::Interpolating, 0.5 / 0.215);
         assert!(
             throat > 1.08 * COEFFICIENT && throat < 1.10 * COEFFICIENT,
             "{throat}"

@@ -43,6 +43,7 @@ fn settings(inertia: Inertia) -> FluidSettings {
         mean_velocity: 1e-3,
         newton: NewtonSettings::default(),
         sampling: Sampling::Basis,
+        stream_spline: capsule_case::case::StreamSpline::Interpolating,
         spreading: Spreading::Adjoint,
     }
 }

@@ -46,6 +46,7 @@ fn settings(pressure: PressureSpace, inertia: Inertia) -> FluidSettings {
         mean_velocity: 1e-3,
         newton: NewtonSettings::default(),
         sampling: Sampling::Basis,
+        stream_spline: capsule_case::case::StreamSpline::Interpolating,
         spreading: Spreading::Adjoint,
     }
 }

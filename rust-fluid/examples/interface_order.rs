@@ -32,7 +32,9 @@
 //! `cargo run --release -p capsule-fluid --example interface_order` (about 2 minutes).
 //! `tests/interface_order.rs` checks the first two rows' orders on the three coarser levels.
 
-use capsule_case::case::{Inertia, MeshSpec, Sampling, Spreading, TimeScheme, ViscousForm};
+use capsule_case::case::{
+    Inertia, MeshSpec, Sampling, Spreading, StreamSpline, TimeScheme, ViscousForm,
+};
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::points::PointSet;
@@ -129,13 +131,22 @@ pub fn load_velocity(
     load: Load,
     level: usize,
 ) -> Vec<[f64; 2]> {
-    load_velocity_on(sampling, spreading, load, level, 9)
+    load_velocity_on(
+        sampling,
+        StreamSpline::Interpolating,
+        spreading,
+        load,
+        level,
+        9,
+    )
 }
 
 /// [`load_velocity`] on a mesh of `nx = nx_per_ny·ny` cells (9: the paper's aspect, square
-/// cells around the circle; 4: cells 2.25 times as wide as tall, as in the throat).
+/// cells around the circle; 4: cells 2.25 times as wide as tall, as in the throat), through
+/// the stream function's spline `spline` (with `Sampling::StreamFunction`).
 pub fn load_velocity_on(
     sampling: Sampling,
+    spline: StreamSpline,
     spreading: Spreading,
     load: Load,
     level: usize,
@@ -161,6 +172,7 @@ pub fn load_velocity_on(
         mean_velocity: 1e-3,
         newton: NewtonSettings::default(),
         sampling,
+        stream_spline: spline,
         spreading,
     };
     let mut flow = ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid");

@@ -102,6 +102,7 @@ pub fn steady_flow(channel: &Channel, nx: usize, ny: usize) -> ChannelFlow {
         mean_velocity: 1e-3,
         newton: NewtonSettings::default(),
         sampling: Sampling::StreamFunction,
+        stream_spline: capsule_case::case::StreamSpline::Interpolating,
         spreading: Spreading::Adjoint,
     };
     ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid")

@@ -17,12 +17,14 @@
 //!
 //! `cargo run --release -p capsule-fluid --example tangential_mobility` (about 2 minutes);
 //! `-- --nx-per-ny 4` runs the coarse levels on cells 2.25 times as wide as tall, the throat's
-//! shape (H0/Hs = 0.43 on the paper's 9·ny), to see whether `c h_n` holds on flat cells.
+//! shape (H0/Hs = 0.43 on the paper's 9·ny), to see whether `c h_n` holds on flat cells;
+//! `-- --spline quasi-interpolating` measures the quasi-interpolating spline's `c`
+//! (`kink::QUASI_ASPECT_CALIBRATION`; the reference stays the interpolating spline's).
 
 #[path = "interface_order.rs"]
 #[allow(dead_code)]
 mod interface_order;
-use capsule_case::case::{Sampling, Spreading};
+use capsule_case::case::{Sampling, Spreading, StreamSpline};
 use capsule_case::Channel;
 use interface_order::{load_velocity, load_velocity_on, Load, COARSE_SEGMENTS};
 use std::f64::consts::PI;
@@ -42,6 +44,17 @@ fn main() {
             }
         },
     };
+    let spline = match args.iter().position(|a| a == "--spline") {
+        None => StreamSpline::Interpolating,
+        Some(i) => match args.get(i + 1).map(String::as_str) {
+            Some("interpolating") => StreamSpline::Interpolating,
+            Some("quasi-interpolating") => StreamSpline::QuasiInterpolating,
+            _ => {
+                eprintln!("error: --spline takes \"interpolating\" or \"quasi-interpolating\"");
+                std::process::exit(2);
+            }
+        },
+    };
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let (s, a) = (Sampling::StreamFunction, Spreading::Adjoint);
     let reference = load_velocity(s, a, Load::TangentialCorrected, 3);
@@ -52,7 +65,7 @@ fn main() {
         println!("level ny: least-squares c, mean c ± std, min..max; max |e_n| / max |e_t|");
     }
     for level in 0..4usize {
-        let u = load_velocity_on(s, a, Load::Tangential, level, nx_per_ny);
+        let u = load_velocity_on(s, spline, a, Load::Tangential, level, nx_per_ny);
         let ny = 9usize << level;
         let (mut eq, mut qq, mut ratios) = (0.0, 0.0, Vec::new());
         let (mut et_max, mut en_max) = (0.0_f64, 0.0_f64);

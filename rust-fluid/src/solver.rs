@@ -21,7 +21,7 @@ use crate::space::{DofMap, Geometry, PressureSpace};
 use crate::sparse::CscMatrix;
 use crate::transfer::Transfer;
 use crate::FluidError;
-use capsule_case::case::{Inertia, Sampling, Spreading, TimeScheme, ViscousForm};
+use capsule_case::case::{Inertia, Sampling, Spreading, StreamSpline, TimeScheme, ViscousForm};
 use capsule_case::mesh::{FacetMarker, QuadMesh};
 use serde::{Deserialize, Serialize};
 
@@ -61,6 +61,8 @@ pub struct FluidSettings {
     pub newton: NewtonSettings,
     /// The membrane velocity from the fluid (`coupling.sampling`).
     pub sampling: Sampling,
+    /// The stream function's spline (`coupling.stream_spline`; with `Sampling::StreamFunction`).
+    pub stream_spline: StreamSpline,
     /// The membrane forces into the fluid (`coupling.spreading`).
     pub spreading: Spreading,
 }
@@ -175,7 +177,12 @@ impl ChannelFlow {
         let n = dofs.len();
         let assembler = Assembler::new(dofs, geometry);
         let mass = assembler.velocity_mass();
-        let transfer = Transfer::new(mesh, settings.sampling, settings.spreading);
+        let transfer = Transfer::new(
+            mesh,
+            settings.sampling,
+            settings.stream_spline,
+            settings.spreading,
+        );
         Ok(ChannelFlow {
             mesh: mesh.clone(),
             settings,

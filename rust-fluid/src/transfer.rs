@@ -18,7 +18,7 @@ pub mod gauge;
 use crate::points::PointSet;
 use crate::space::DofMap;
 use crate::stream::StreamFunction;
-use capsule_case::case::{Sampling, Spreading};
+use capsule_case::case::{Sampling, Spreading, StreamSpline};
 use capsule_case::mesh::QuadMesh;
 
 /// The sampling and spreading of one solver.
@@ -30,10 +30,20 @@ pub struct Transfer {
 }
 
 impl Transfer {
-    pub fn new(mesh: &QuadMesh, sampling: Sampling, spreading: Spreading) -> Self {
-        let stream = match sampling {
-            Sampling::Basis => None,
-            Sampling::StreamFunction => Some(StreamFunction::new(mesh)),
+    pub fn new(
+        mesh: &QuadMesh,
+        sampling: Sampling,
+        spline: StreamSpline,
+        spreading: Spreading,
+    ) -> Self {
+        let stream = match (sampling, spline) {
+            (Sampling::Basis, _) => None,
+            (Sampling::StreamFunction, StreamSpline::Interpolating) => {
+                Some(StreamFunction::new(mesh))
+            }
+            (Sampling::StreamFunction, StreamSpline::QuasiInterpolating) => {
+                Some(StreamFunction::quasi_interpolating(mesh))
+            }
         };
         Transfer {
             sampling,

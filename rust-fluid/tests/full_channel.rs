@@ -257,14 +257,27 @@ fn points(ch: &Channel, n: usize, lo: f64) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// Through either spline: the quasi-interpolating one's odd ghost on the half channel's axis is
+/// what the symmetric data continue to across it, and its wall rule is the same at both walls.
 #[test]
 fn on_a_symmetric_field_the_full_sampling_is_the_half_sampling() {
+    type Build = fn(&QuadMesh) -> StreamFunction;
+    let splines: [(&str, Build); 2] = [
+        ("interpolating", StreamFunction::new),
+        ("quasi-interpolating", StreamFunction::quasi_interpolating),
+    ];
+    for (name, build) in splines {
+        symmetric_field_check(name, build);
+    }
+}
+
+fn symmetric_field_check(name: &str, build: fn(&QuadMesh) -> StreamFunction) {
     let ch = seed_channel();
     let (psi, _) = field(&ch, 0.0);
     let (mh, mf) = (mesh(&ch, 54, 6), mesh(&full(&ch), 54, 6));
     let up = points(&ch, 200, 0.0);
-    let half = StreamFunction::new(&mh).sample(&fluxes_of(&mh, &psi), &up);
-    let sf = StreamFunction::new(&mf);
+    let half = build(&mh).sample(&fluxes_of(&mh, &psi), &up);
+    let sf = build(&mf);
     let flux = fluxes_of(&mf, &psi);
     let got = sf.sample(&flux, &up);
     let down: Vec<[f64; 2]> = up.iter().map(|p| [p[0], -p[1]]).collect();
@@ -278,10 +291,10 @@ fn on_a_symmetric_field_the_full_sampling_is_the_half_sampling() {
             .max((mirrored[k][0] - got[k][0]).abs())
             .max((mirrored[k][1] + got[k][1]).abs());
     }
-    eprintln!("full vs half sampling of a symmetric field: {worst:.1e} of {scale:.1e} m/s");
+    eprintln!("{name}: full vs half sampling of a symmetric field: {worst:.1e} of {scale:.1e} m/s");
     assert!(
         worst < 1e-12 * scale,
-        "full vs half sampling: {worst:e} of {scale:e}"
+        "{name}: full vs half sampling: {worst:e} of {scale:e}"
     );
 }
 

@@ -372,7 +372,9 @@ fn the_adjoint_spreading_keeps_the_power_balance() {
 /// on a small cosine-channel mesh with the velocities and flux loads of this implementation.
 /// The FEniCSx fluid's implementation (`fenicsx_fluid/stream_function.py`) is checked
 /// against the same file (`fenicsx-fluid/tests/test_stream_function.py`), so both fluids
-/// sample with one definition. `CAPSULE_REGENERATE_VECTORS=1` rewrites the file.
+/// sample with one definition; `quasi_velocities` and `quasi_loads` are the same through the
+/// quasi-interpolating spline (`coupling.stream_spline`). `CAPSULE_REGENERATE_VECTORS=1`
+/// rewrites the file.
 #[test]
 fn the_shared_vectors_hold() {
     let ch = seed_channel();
@@ -386,6 +388,9 @@ fn the_shared_vectors_hold() {
         .collect();
     let velocities = sf.sample(&fluxes, &points);
     let loads = sf.spread(&points, &forces);
+    let quasi = StreamFunction::quasi_interpolating(&m);
+    let quasi_velocities = quasi.sample(&fluxes, &points);
+    let quasi_loads = quasi.spread(&points, &forces);
     let heights: Vec<f64> = (0..sf.edges()).map(|e| sf.edge_height(e)).collect();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/stream_function_vectors.json");
@@ -397,6 +402,7 @@ fn the_shared_vectors_hold() {
         "edge_heights": heights,
         "fluxes": fluxes, "points": points, "forces": forces,
         "velocities": velocities, "loads": loads,
+        "quasi_velocities": quasi_velocities, "quasi_loads": quasi_loads,
     });
     if std::env::var_os("CAPSULE_REGENERATE_VECTORS").is_some() {
         std::fs::write(&path, serde_json::to_string_pretty(&value).unwrap() + "\n").unwrap();
@@ -412,6 +418,8 @@ fn the_shared_vectors_hold() {
         "forces",
         "velocities",
         "loads",
+        "quasi_velocities",
+        "quasi_loads",
         "edge_heights",
     ] {
         let flat = |v: &serde_json::Value| -> Vec<f64> {

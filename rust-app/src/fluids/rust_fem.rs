@@ -38,6 +38,7 @@ pub(crate) fn fluid_settings(case: &Case) -> Result<FluidSettings, FluidError> {
         mean_velocity: case.flow.mean_velocity,
         newton: NewtonSettings::default(),
         sampling: case.coupling.sampling,
+        stream_spline: case.coupling.stream_spline,
         spreading: case.coupling.spreading,
     })
 }

@@ -9,7 +9,7 @@
 
 use crate::case::{
     ContactModel, CouplingScheme, Discretisation, Inertia, InitialFlow, KinkCorrection,
-    MembraneLaw, Predictor, Sampling, Spreading, TimeScheme, ViscousForm,
+    MembraneLaw, Predictor, Sampling, Spreading, StreamSpline, TimeScheme, ViscousForm,
 };
 use crate::channel::Domain;
 use serde::Deserialize;
@@ -194,6 +194,7 @@ pub struct CouplingFile {
     pub filter: Option<f64>,
     pub max_retries: Option<i64>,
     pub sampling: Option<Sampling>,
+    pub stream_spline: Option<StreamSpline>,
     pub spreading: Option<Spreading>,
     pub kink_correction: Option<KinkCorrection>,
     pub predictor: Option<Predictor>,

@@ -18,7 +18,7 @@ use serde::Serialize;
 /// The version of the JSON layout of [`Resolved`]: bumped whenever a key is added, removed,
 /// renamed, re-typed or changes its unit or meaning (docs/CASE_FORMAT.md "The resolved
 /// case as JSON").
-pub const SCHEMA_VERSION: u32 = 5;
+pub const SCHEMA_VERSION: u32 = 6;
 
 /// What `capsule check --json` prints.
 #[derive(Debug, Serialize)]

@@ -8,8 +8,8 @@ use super::error::{CaseError, CaseErrorKind};
 use super::file::{CapsuleFile, CaseFile, CouplingFile, FlowFile, FluidFile, OutputFile};
 use super::{
     Capsule, Case, Coupling, CouplingScheme, Discretisation, Flow, Fluid, Inertia, InitialFlow,
-    KinkCorrection, MembraneLaw, MeshSpec, Output, Predictor, Sampling, Spreading, Time,
-    TimeScheme, ViscousForm,
+    KinkCorrection, MembraneLaw, MeshSpec, Output, Predictor, Sampling, Spreading, StreamSpline,
+    Time, TimeScheme, ViscousForm,
 };
 use crate::channel::Channel;
 use std::path::{Path, PathBuf};
@@ -418,6 +418,18 @@ fn coupling(c: &Checker, f: &CouplingFile, discretisation: Discretisation) -> Ch
         } else {
             Sampling::Basis
         });
+    let stream_spline = f.stream_spline.unwrap_or(StreamSpline::Interpolating);
+    if stream_spline != StreamSpline::Interpolating && sampling != Sampling::StreamFunction {
+        return Err(c.invalid(
+            "coupling.stream_spline",
+            format!("\"{}\"", stream_spline.name()),
+            format!(
+                "no stream_spline with sampling = \"{}\": the spline is the stream \
+                 function's, used with sampling = \"stream-function\" only",
+                sampling.name()
+            ),
+        ));
+    }
     let spreading = f.spreading.unwrap_or(Spreading::Adjoint);
     let kink_correction = f.kink_correction.unwrap_or(KinkCorrection::None);
     if kink_correction == KinkCorrection::Local
@@ -467,6 +479,7 @@ fn coupling(c: &Checker, f: &CouplingFile, discretisation: Discretisation) -> Ch
             "dt halvings of a step that does not converge",
         )?,
         sampling,
+        stream_spline,
         spreading,
         kink_correction,
         predictor: f.predictor.unwrap_or(Predictor::ConstantVelocity),

@@ -273,6 +273,7 @@ mod tests {
             mean_velocity: 1e-3,
             newton: NewtonSettings::default(),
             sampling: Sampling::StreamFunction,
+            stream_spline: capsule_case::case::StreamSpline::Interpolating,
             spreading: Spreading::Adjoint,
         };
         let mut f = ChannelFlow::new(&mesh, settings).unwrap();

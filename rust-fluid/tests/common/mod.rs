@@ -32,6 +32,7 @@ pub fn settings(pressure: PressureSpace, viscous: ViscousForm, inertia: Inertia)
         mean_velocity: 1e-3,
         newton: NewtonSettings::default(),
         sampling: Sampling::Basis,
+        stream_spline: capsule_case::case::StreamSpline::Interpolating,
         spreading: Spreading::Adjoint,
     }
 }
