@@ -183,7 +183,7 @@ pub enum StreamSpline {
     /// position in its cell, and the membrane velocity's error with it.
     Interpolating,
     /// The quasi-interpolating cubic B-spline: the same kernel everywhere, exact for cubics,
-    /// C² (docs/STUDIES.md §3, "A smoothing spline for the stream function").
+    /// C² (docs/STUDIES.md §3, "The smoothing spline, landed").
     QuasiInterpolating,
 }
 

@@ -24,11 +24,14 @@
 //! - `h_n,k = √((n_x Δx)² + (n_y Δy)²)` the cell size along the membrane's normal `n`, with
 //!   `Δx = L/nx` and `Δy = H(x)/ny` the local cell (the stream function's own map,
 //!   `x = ξL/nx`, `y = ηH(x)/ny`);
-//! - `c` = [`coefficient`]`(Δx/Δy)`, measured once on a fixed circle under a smooth tangential
-//!   load against a kink-free reference, on cells of five shapes, `Δx/Δy` = 0.58 … 3.5
-//!   ([`ASPECT_CALIBRATION`]; `rust-fluid/examples/tangential_mobility.rs`; independent of
-//!   every coupled run it corrects). It is least near square cells (0.079) and 9 % more on
-//!   cells as flat as the throat's (`Δx/Δy` = 2.33 on the paper's `nx = 9·ny`);
+//! - `c` = [`coefficient`]`(spline, Δx/Δy)`, measured once on a fixed circle under a smooth
+//!   tangential load against a kink-free reference, on cells of five shapes, `Δx/Δy` = 0.58 …
+//!   3.5 (`rust-fluid/examples/tangential_mobility.rs`; independent of every coupled run it
+//!   corrects), for each spline of the stream function (`coupling.stream_spline`). Through the
+//!   interpolating spline ([`ASPECT_CALIBRATION`]) it is least near square cells (0.079) and
+//!   9 % more on cells as flat as the throat's (`Δx/Δy` = 2.33 on the paper's `nx = 9·ny`);
+//!   through the quasi-interpolating one ([`QUASI_ASPECT_CALIBRATION`]) it is 0.146–0.152 on
+//!   every shape (its kernel is wider);
 //! - `W` the symmetric binomial filter `(¼, ½, ¼)` along the ring (periodic on a closed ring;
 //!   on a half ring the end nodes on the axis take no correction, their `f_τ` is zero by
 //!   symmetry). `W` leaves the resolved modes alone (`1 − (kΔs)²/4`) and removes the
@@ -44,9 +47,10 @@
 //! the same membrane velocity and `capsule cross-check` still compares like with like.
 //!
 //! **What it is not.** A local model with one calibrated coefficient per cell shape: per
-//! node, the fixed circle's first-order error scatters by ±25 % around `c` (it depends on the
-//! normal's angle to the grid and on where the node sits in its cell), so the correction
-//! removes the mean of the first-order term, not all of it. A `c` resolved in the normal's
+//! node, the fixed circle's first-order error scatters by ±25 % around `c` through the
+//! interpolating spline (it depends on the normal's angle to the grid and on where the node
+//! sits in its cell; ±7 % through the quasi-interpolating one, whose kernel is the same in
+//! every cell), so the correction removes the mean of the first-order term, not all of it. A `c` resolved in the normal's
 //! angle as well, calibrated the same way, made the coupled runs worse, and a factor on `c`
 //! that helps one scene hurts another (docs/STUDIES.md §3, "The normal's angle, coupled, and
 //! a frozen shape"). It is calibrated for the stream-function sampling with adjoint

@@ -33,6 +33,15 @@
 //!    The spline is built in Hermite form: the nodal slopes `Ψ_ξ`, `Ψ_η` and the cross slope
 //!    `Ψ_ξη` from the 1-D spline systems, then the bicubic Hermite patch of each cell (the
 //!    bicubic spline, de Boor's construction).
+//!
+//!    With `coupling.stream_spline = "quasi-interpolating"`
+//!    ([`StreamFunction::quasi_interpolating`], [`quasi`]) the Hermite data are instead those
+//!    of the quasi-interpolating cubic B-spline in each direction: it does not pass through
+//!    the nodal values (it is exact for cubics, C² and its kernel is the same at every point),
+//!    so the immersed boundary's error no longer changes with a node's position in its cell as
+//!    the interpolating spline's does (docs/STUDIES.md §3, "The error's grid-position part").
+//!    Its ends: linear continuation at the inlet and the outlet, odd about the axis, and at a
+//!    wall zero slope with the wall's own value (no slip, and the wall a streamline).
 //! 3. **The velocity at a point** is the curl through the map:
 //!
 //!    ```text

@@ -9,7 +9,7 @@
 use capsule_case::case::resolved::Resolved;
 use capsule_case::case::{
     approx, show, significant, Case, ContactModel, CouplingScheme, Inertia, KinkCorrection,
-    MembraneLaw,
+    MembraneLaw, Sampling,
 };
 use capsule_case::channel::Profile;
 use serde::Serialize;
@@ -504,7 +504,15 @@ impl AsTable for Resolved<'_> {
         );
         t.text(
             "transfer",
-            &format!("{} / {}", co.sampling.name(), co.spreading.name()),
+            &match co.sampling {
+                Sampling::StreamFunction => format!(
+                    "{} ({} spline) / {}",
+                    co.sampling.name(),
+                    co.stream_spline.name(),
+                    co.spreading.name()
+                ),
+                Sampling::Basis => format!("{} / {}", co.sampling.name(), co.spreading.name()),
+            },
             "membrane velocity (sampling) / forces into the fluid (spreading)",
         );
         t.text(

@@ -1,6 +1,7 @@
-//! The quasi-interpolating cubic B-spline of one direction of the stream function (not yet
-//! selectable: `coupling.stream_spline` is the next step of issue 10; docs/STUDIES.md §3, "A
-//! smoothing spline for the stream function: a prototype").
+//! The quasi-interpolating cubic B-spline of one direction of the stream function
+//! (`coupling.stream_spline = "quasi-interpolating"`; docs/PHYSICS.md §3, docs/STUDIES.md §3,
+//! "A smoothing spline for the stream function"). The FEniCSx fluid builds the same operators
+//! (`fenicsx_fluid/stream_function.py`, `QuasiSpline`), checked against the shared vectors.
 //!
 //! The interpolating spline (`spline`) passes through the vertex values, so its kernel changes
 //! shape with a point's position in its cell, and the immersed boundary's error with it (the
