@@ -172,20 +172,6 @@ fn the_stream_function_sampling_of_a_poiseuille_flow_is_exact_below_the_axis() {
     }
 }
 
-/// The exact fluxes through the vertical edges (all rows of the mesh) of `psi(x, y)`.
-fn fluxes_of(mesh: &QuadMesh, psi: &dyn Fn(f64, f64) -> f64) -> Vec<f64> {
-    let (nx, rows) = (mesh.nx, mesh.rows());
-    let mut out = Vec::new();
-    for i in 0..=nx {
-        for k in 0..rows {
-            let a = mesh.nodes[k * (nx + 1) + i];
-            let b = mesh.nodes[(k + 1) * (nx + 1) + i];
-            out.push(psi(b[0], b[1]) - psi(a[0], a[1]));
-        }
-    }
-    out
-}
-
 /// Profiles across the channel in `η̂ = y/H(x)`, each with its derivative: `s = (3η̂ − η̂³)/2`
 /// (odd, `s(±1) = ±1`, zero slope at the walls: the main flow); `o = η̂(1 − η̂²)²` (odd) and
 /// `w = (1 − η̂²)²` (even), both with zero value and slope at `η̂ = ±1`.

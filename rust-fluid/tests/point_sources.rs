@@ -10,16 +10,6 @@ use capsule_fluid::{ChannelFlow, FluidError, PressureSpace};
 use common::*;
 
 /// A small deterministic generator (xorshift) for reproducible random data.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 #[test]
 fn spreading_is_the_adjoint_of_sampling() {
     let ch = seed_channel();

@@ -13,33 +13,6 @@ use capsule_fluid::transfer::edge_fluxes;
 use capsule_fluid::{ChannelFlow, PressureSpace};
 use common::*;
 
-/// xorshift, for reproducible random data.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// The exact fluxes through the vertical edges of a stream function `psi(x, y)`.
-fn fluxes_of(mesh: &QuadMesh, psi: &dyn Fn(f64, f64) -> f64) -> Vec<f64> {
-    let (nx, ny) = (mesh.nx, mesh.ny);
-    let mut out = Vec::new();
-    for i in 0..=nx {
-        for k in 0..ny {
-            let (a, b) = (
-                mesh.nodes[k * (nx + 1) + i],
-                mesh.nodes[(k + 1) * (nx + 1) + i],
-            );
-            out.push(psi(b[0], b[1]) - psi(a[0], a[1]));
-        }
-    }
-    out
-}
-
 /// Random points strictly inside the channel.
 fn interior_points(ch: &Channel, n: usize, seed: u64) -> Vec<[f64; 2]> {
     let mut rng = Rng(seed);

@@ -1,6 +1,6 @@
 //! The stream-function sampling through the quasi-interpolating cubic B-spline
-//! (`StreamFunction::quasi_interpolating`, `capsule_fluid::stream::quasi`; not yet selectable
-//! by a case key): what it reproduces, its boundary conditions, its divergence and the power
+//! (`StreamFunction::quasi_interpolating`, `capsule_fluid::stream::quasi`;
+//! `coupling.stream_spline = "quasi-interpolating"`): what it reproduces, its boundary conditions, its divergence and the power
 //! balance of its adjoint spreading.
 
 mod common;
@@ -8,32 +8,6 @@ mod common;
 use capsule_case::mesh::QuadMesh;
 use capsule_fluid::stream::StreamFunction;
 use common::*;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// The exact fluxes through the vertical edges of a stream function `psi(x, y)`.
-fn fluxes_of(mesh: &QuadMesh, psi: &dyn Fn(f64, f64) -> f64) -> Vec<f64> {
-    let (nx, ny) = (mesh.nx, mesh.ny);
-    let mut out = Vec::new();
-    for i in 0..=nx {
-        for k in 0..ny {
-            let (a, b) = (
-                mesh.nodes[k * (nx + 1) + i],
-                mesh.nodes[(k + 1) * (nx + 1) + i],
-            );
-            out.push(psi(b[0], b[1]) - psi(a[0], a[1]));
-        }
-    }
-    out
-}
 
 /// `s(η̂) = (3η̂ − η̂³)/2`, odd at the axis, zero slope at the wall.
 fn profile(e: f64) -> f64 {

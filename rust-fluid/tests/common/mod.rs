@@ -86,3 +86,29 @@ pub const DIRICHLET: [capsule_case::mesh::FacetMarker; 3] = [
     capsule_case::mesh::FacetMarker::Wall,
     capsule_case::mesh::FacetMarker::Symmetry,
 ];
+
+/// xorshift, for reproducible random data.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The exact fluxes through the vertical edges of a stream function `psi(x, y)`, indexed
+/// `[i·rows + k]` (the edge of column `i` between vertex rows `k` and `k + 1`).
+pub fn fluxes_of(mesh: &QuadMesh, psi: &dyn Fn(f64, f64) -> f64) -> Vec<f64> {
+    let (nx, rows) = (mesh.nx, mesh.rows());
+    let mut out = Vec::new();
+    for i in 0..=nx {
+        for k in 0..rows {
+            let a = mesh.nodes[k * (nx + 1) + i];
+            let b = mesh.nodes[(k + 1) * (nx + 1) + i];
+            out.push(psi(b[0], b[1]) - psi(a[0], a[1]));
+        }
+    }
+    out
+}
