@@ -192,12 +192,23 @@ fn malformed() -> Vec<(String, String, &'static str)> {
         "[coupling]\nstream_spline = \"b-spline\"\n[output]",
         "coupling.stream_spline",
     );
+    // Too few cells for the stream function's spline ends (a panic before they were checked).
+    bad("nx = 81 ", "nx = 2 ", "mesh.nx");
     // The spline is the stream function's: refused with the basis sampling.
     bad(
         "[output]",
         "[coupling]\nsampling = \"basis\"\nstream_spline = \"quasi-interpolating\"\n[output]",
         "coupling.stream_spline",
     );
+    out.push((
+        "ny = 1 with the quasi-interpolating spline".into(),
+        variant(
+            &variant(&base, "ny = 9 ", "ny = 1 "),
+            "[output]",
+            "[coupling]\nstream_spline = \"quasi-interpolating\"\n[output]",
+        ),
+        "mesh.ny",
+    ));
     out
 }
 

@@ -145,6 +145,7 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
     }
 
     let coupling = coupling(&c, &raw.coupling, fluid.discretisation)?;
+    stream_function_mesh(&c, &mesh, &coupling)?;
     let output = output(&c, &raw.output, &name)?;
     let case = Case {
         name,
@@ -484,6 +485,33 @@ fn coupling(c: &Checker, f: &CouplingFile, discretisation: Discretisation) -> Ch
         kink_correction,
         predictor: f.predictor.unwrap_or(Predictor::ConstantVelocity),
     })
+}
+
+/// The stream function's splines need nodes enough for their ends: the interpolating one's
+/// not-a-knot ends along x four columns of vertices (nx ≥ 3), the quasi-interpolating one's
+/// ghost rules three nodes each way (nx ≥ 2, ny ≥ 2).
+fn stream_function_mesh(c: &Checker, mesh: &MeshSpec, coupling: &Coupling) -> Checked<()> {
+    if coupling.sampling != Sampling::StreamFunction {
+        return Ok(());
+    }
+    let (min_nx, min_ny) = match coupling.stream_spline {
+        StreamSpline::Interpolating => (3, 1),
+        StreamSpline::QuasiInterpolating => (2, 2),
+    };
+    for (key, value, min) in [("mesh.nx", mesh.nx, min_nx), ("mesh.ny", mesh.ny, min_ny)] {
+        if value < min {
+            return Err(c.invalid(
+                key,
+                value.to_string(),
+                format!(
+                    "at least {min} cells for the {} spline of sampling = \"stream-function\" \
+                     (or sampling = \"basis\")",
+                    coupling.stream_spline.name()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn output(c: &Checker, f: &OutputFile, name: &str) -> Checked<Output> {
