@@ -175,7 +175,7 @@ pub enum Sampling {
 }
 
 /// The spline through the stream function's nodal values (`coupling.stream_spline`, with
-/// `sampling = "stream-function"`; docs/PHYSICS.md §3).
+/// `sampling = "stream-function"`; docs/ARCHITECTURE.md, "Membrane velocity and force spreading").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StreamSpline {

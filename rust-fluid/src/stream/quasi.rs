@@ -1,5 +1,5 @@
 //! The quasi-interpolating cubic B-spline of one direction of the stream function
-//! (`coupling.stream_spline = "quasi-interpolating"`; docs/PHYSICS.md §3, docs/STUDIES.md §3,
+//! (`coupling.stream_spline = "quasi-interpolating"`; docs/PHYSICS.md §7, docs/STUDIES.md §3,
 //! "A smoothing spline for the stream function"). The FEniCSx fluid builds the same operators
 //! (`fenicsx_fluid/stream_function.py`, `QuasiSpline`), checked against the shared vectors.
 //!
