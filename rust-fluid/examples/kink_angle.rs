@@ -30,14 +30,16 @@
 //! not carry over to the capsule in the throat.
 //!
 //! `cargo run --release -p capsule-fluid --example kink_angle` (about 1 minute): rows per
-//! `nx = k·ny` (Δx/Δy = 10.50/k at the circle) and ny = 18, 36.
+//! `nx = k·ny` (Δx/Δy = 10.50/k at the circle) and ny = 18, 36; `-- --spline
+//! quasi-interpolating` through the B-spline of the stream function.
 
 #[path = "near_wall_mobility.rs"]
 #[allow(dead_code)]
 mod near_wall_mobility;
+use capsule_case::case::StreamSpline;
 use capsule_case::Channel;
 use capsule_fluid::ChannelFlow;
-use near_wall_mobility::{both, loaded_half_circle, steady_flow};
+use near_wall_mobility::{both, loaded_half_circle, steady_flow_with};
 use std::f64::consts::PI;
 
 const AMPLITUDE: f64 = 1e-3;
@@ -132,6 +134,18 @@ fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> [f64; 3] {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let spline = match args.iter().position(|a| a == "--spline") {
+        None => StreamSpline::Interpolating,
+        Some(i) => match args.get(i + 1).map(String::as_str) {
+            Some("interpolating") => StreamSpline::Interpolating,
+            Some("quasi-interpolating") => StreamSpline::QuasiInterpolating,
+            _ => {
+                eprintln!("error: --spline takes \"interpolating\" or \"quasi-interpolating\"");
+                std::process::exit(2);
+            }
+        },
+    };
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let (x0, radius) = (0.75e-3, 0.2e-3);
     println!(
@@ -140,7 +154,7 @@ fn main() {
     for k in [18, 12, 10, 9, 8, 6, 5, 4, 3] {
         for ny in [18, 36] {
             let nx = k * ny;
-            let mut flow = steady_flow(&channel, nx, ny);
+            let mut flow = steady_flow_with(&channel, nx, ny, spline);
             let dx = channel.length / nx as f64;
             let dy = channel.height(x0) / ny as f64;
             let mut all = Vec::new();

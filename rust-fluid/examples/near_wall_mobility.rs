@@ -21,7 +21,9 @@
 //! `cargo run --release -p capsule-fluid --example near_wall_mobility` (about 30 s).
 //! `rust-app/tests/kink_correction.rs` checks the two coarser levels against the code's `c`.
 
-use capsule_case::case::{Inertia, MeshSpec, Sampling, Spreading, TimeScheme, ViscousForm};
+use capsule_case::case::{
+    Inertia, MeshSpec, Sampling, Spreading, StreamSpline, TimeScheme, ViscousForm,
+};
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::points::PointSet;
@@ -89,8 +91,18 @@ pub fn both(
 }
 
 /// Steady Stokes (μ = 1e-3 Pa·s) on `nx × ny` cells of `channel`, with the stream-function
-/// transfer and its adjoint spreading.
+/// transfer (the interpolating spline) and its adjoint spreading.
 pub fn steady_flow(channel: &Channel, nx: usize, ny: usize) -> ChannelFlow {
+    steady_flow_with(channel, nx, ny, StreamSpline::Interpolating)
+}
+
+/// [`steady_flow`] through the stream function's spline `spline`.
+pub fn steady_flow_with(
+    channel: &Channel,
+    nx: usize,
+    ny: usize,
+    spline: StreamSpline,
+) -> ChannelFlow {
     let mesh = QuadMesh::channel(channel, &MeshSpec { nx, ny });
     let settings = FluidSettings {
         density: 1000.0,
@@ -102,7 +114,7 @@ pub fn steady_flow(channel: &Channel, nx: usize, ny: usize) -> ChannelFlow {
         mean_velocity: 1e-3,
         newton: NewtonSettings::default(),
         sampling: Sampling::StreamFunction,
-        stream_spline: capsule_case::case::StreamSpline::Interpolating,
+        stream_spline: spline,
         spreading: Spreading::Adjoint,
     };
     ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid")
