@@ -8,7 +8,8 @@ import pathlib
 import numpy as np
 import pytest
 
-from fenicsx_fluid.stream_function import CLAMPED, NATURAL, NOT_A_KNOT, StreamFunction, slope_operator
+from fenicsx_fluid.stream_function import (CLAMPED, EVEN, LINEAR, NATURAL, NOT_A_KNOT, ODD, WALL,
+                                            QuasiSpline, StreamFunction, slope_operator)
 
 VECTORS = (pathlib.Path(__file__).resolve().parents[2] / "rust-fluid" / "tests" / "data"
            / "stream_function_vectors.json")
@@ -73,3 +74,34 @@ def test_the_slope_operators_reproduce_what_their_end_conditions_allow():
     f = -1.08 * t + 0.01 * t**3
     s = slope_operator(7, NATURAL, CLAMPED) @ f
     assert np.allclose(s, -1.08 + 0.03 * t**2, atol=1e-12)
+
+
+def test_the_quasi_interpolating_spline_keeps_its_stencils_and_its_ends():
+    """``QuasiSpline`` on its own (the same construction as ``rust-fluid/src/stream/quasi.rs``):
+    inside, the value stencil (−1, 4, 30, 4, −1)/36 and the slope stencil (1, −8, 0, 8, −1)/12,
+    exact for cubics; an odd start keeps an odd datum's zero; a wall end keeps the data's value
+    and a zero slope (no slip, the wall a streamline); linear ghosts reproduce a line to the
+    ends. A wrong weight, a ghost of the wrong parity or a missing wall row fails one of them."""
+    n = 12
+    t = np.arange(float(n))
+    lin = QuasiSpline(n, LINEAR, LINEAR)
+    V, D = lin.value.toarray(), lin.slope.toarray()
+    for i in range(2, n - 2):
+        assert np.allclose(V[i, i - 2:i + 3], np.array([-1, 4, 30, 4, -1]) / 36, atol=1e-15)
+        assert np.allclose(D[i, i - 2:i + 3], np.array([1, -8, 0, 8, -1]) / 12, atol=1e-15)
+    cubic = 0.3 - 1.2 * t + 0.7 * t**2 - 0.05 * t**3
+    assert np.allclose((V @ cubic)[2:-2], cubic[2:-2], atol=1e-12)
+    assert np.allclose((D @ cubic)[2:-2], (-1.2 + 1.4 * t - 0.15 * t**2)[2:-2], atol=1e-12)
+    line = 2.0 - 0.5 * t
+    assert np.allclose(V @ line, line, atol=1e-14) and np.allclose(D @ line, -0.5, atol=1e-14)
+    axis_wall = QuasiSpline(n, ODD, WALL)
+    odd = t - 0.01 * t**3
+    assert abs((axis_wall.value @ odd)[0]) < 1e-15
+    anything = np.sin(0.9 * t) + 0.1 * t
+    assert abs((axis_wall.value @ anything)[-1] - anything[-1]) < 1e-14
+    assert abs((axis_wall.slope @ anything)[-1]) < 1e-14
+    even_end = QuasiSpline(n, ODD, EVEN)  # zero slope only: the wall's value is not kept
+    assert abs((even_end.slope @ anything)[-1]) < 1e-14
+    assert abs((even_end.value @ anything)[-1] - anything[-1]) > 1e-3
+    with pytest.raises(ValueError, match="3 nodes"):
+        QuasiSpline(2, ODD, WALL)
