@@ -1,8 +1,9 @@
 //! `capsule check`'s warning of cells in the throat much wider than high (docs/STUDIES.md §3,
 //! "The error by direction"): given for a capsule case beyond the limit, not for the paper's
-//! aspect, nor for a single-phase case.
+//! aspect, nor for a single-phase case; and its warning of the quasi-interpolating spline on
+//! too few cells across.
 
-use capsule_case::case::resolved::{Resolved, MAX_THROAT_ASPECT};
+use capsule_case::case::resolved::{Resolved, MAX_THROAT_ASPECT, QUASI_MIN_NY};
 use capsule_case::case::Case;
 use std::path::PathBuf;
 
@@ -50,4 +51,23 @@ fn cells_much_wider_than_high_in_the_throat_are_warned_of_with_the_nx_that_cures
 #[test]
 fn a_single_phase_case_is_not_warned_of_the_aspect() {
     assert!(aspect(&warnings("cases/ci/single_phase_coarse.toml", 81, 27)).is_none());
+}
+
+#[test]
+fn the_quasi_interpolating_spline_on_few_cells_across_is_warned_of() {
+    let quasi = |ny: usize| -> Vec<String> {
+        let text = std::fs::read_to_string(repo("cases/ci/fig3_coarse.toml")).unwrap();
+        let edited = text.replace("ny = 9 ", &format!("ny = {ny} ")).replace(
+            "[output]",
+            "[coupling]\nstream_spline = \"quasi-interpolating\"\n[output]",
+        );
+        let case = Case::from_str(&edited, repo("cases/ci/fig3_coarse.toml")).unwrap();
+        Resolved::new(&case).warnings
+    };
+    let spline = |w: &[String]| w.iter().any(|m| m.contains("stream_spline"));
+    let w = quasi(QUASI_MIN_NY - 1);
+    assert!(spline(&w), "{w:?}");
+    assert!(!spline(&quasi(QUASI_MIN_NY)));
+    // The interpolating spline (the default) on the same mesh: no such warning.
+    assert!(!spline(&warnings("cases/ci/fig3_coarse.toml", 81, 9)));
 }

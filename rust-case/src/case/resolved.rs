@@ -10,7 +10,7 @@
 
 use super::{
     approx, capsules, distance_to_wall, show, significant, Case, ContactModel, CouplingScheme,
-    Discretisation, Inertia, MembraneLaw, Sampling,
+    Discretisation, Inertia, MembraneLaw, Sampling, StreamSpline,
 };
 use crate::channel::{Domain, Profile};
 use serde::Serialize;
@@ -19,6 +19,11 @@ use serde::Serialize;
 /// renamed, re-typed or changes its unit or meaning (docs/CASE_FORMAT.md "The resolved
 /// case as JSON").
 pub const SCHEMA_VERSION: u32 = 6;
+
+/// Below this many cells across, `capsule check` warns of the quasi-interpolating spline:
+/// measured worse than the interpolating one on ny = 9, better on every ny from 13 to 56
+/// (docs/STUDIES.md §3, "The smoothing spline, landed").
+pub const QUASI_MIN_NY: usize = 13;
 
 /// What `capsule check --json` prints.
 #[derive(Debug, Serialize)]
@@ -153,6 +158,20 @@ impl<'a> Resolved<'a> {
                  spurious normal component at the wall and the peak can be far off on \
                  coarse meshes (docs/STUDIES.md §5): prefer sampling = \"basis\"",
                 case.fluid.discretisation.name()
+            ));
+        }
+        if !case.capsules.is_empty()
+            && case.coupling.sampling == Sampling::StreamFunction
+            && case.coupling.stream_spline == StreamSpline::QuasiInterpolating
+            && case.mesh.ny < QUASI_MIN_NY
+        {
+            warnings.push(format!(
+                "coupling.stream_spline = \"quasi-interpolating\" on mesh.ny = {} (< {QUASI_MIN_NY} \
+                 cells across): its kernel spans four cells, and on 81×9 its peak ΔP was 2–4 \
+                 times further from the sharp reference than the interpolating spline's; from \
+                 {QUASI_MIN_NY} cells across on it was closer (docs/STUDIES.md §3, \"The \
+                 smoothing spline, landed\"): prefer stream_spline = \"interpolating\" here",
+                case.mesh.ny
             ));
         }
         let one = case.capsules.len() == 1;
