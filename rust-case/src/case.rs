@@ -194,6 +194,16 @@ impl StreamSpline {
             StreamSpline::QuasiInterpolating => "quasi-interpolating",
         }
     }
+
+    /// The spline the case file calls `name`, if any (for tools that take it as an option).
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            StreamSpline::Interpolating,
+            StreamSpline::QuasiInterpolating,
+        ]
+        .into_iter()
+        .find(|s| s.name() == name)
+    }
 }
 
 /// The first iterate of a coupled step.

@@ -612,3 +612,18 @@ fn invalid_case_files_in_tests_data() {
 }
 
 // The membrane law and the bending modulus: tests/case_laws.rs.
+
+/// A tool's `--spline NAME` takes the names the case file takes (serde's kebab-case).
+#[test]
+fn the_stream_splines_names_are_the_case_files() {
+    use capsule_case::case::StreamSpline;
+    for s in [
+        StreamSpline::Interpolating,
+        StreamSpline::QuasiInterpolating,
+    ] {
+        let json = serde_json::to_value(s).unwrap();
+        assert_eq!(json, s.name());
+        assert_eq!(StreamSpline::from_name(s.name()), Some(s));
+    }
+    assert_eq!(StreamSpline::from_name("b-spline"), None);
+}

@@ -45,16 +45,13 @@ fn main() {
         },
     };
     let spline = match args.iter().position(|a| a == "--spline") {
-        None => StreamSpline::Interpolating,
-        Some(i) => match args.get(i + 1).map(String::as_str) {
-            Some("interpolating") => StreamSpline::Interpolating,
-            Some("quasi-interpolating") => StreamSpline::QuasiInterpolating,
-            _ => {
-                eprintln!("error: --spline takes \"interpolating\" or \"quasi-interpolating\"");
-                std::process::exit(2);
-            }
-        },
-    };
+        None => Some(StreamSpline::Interpolating),
+        Some(i) => args.get(i + 1).and_then(|v| StreamSpline::from_name(v)),
+    }
+    .unwrap_or_else(|| {
+        eprintln!("error: --spline takes \"interpolating\" or \"quasi-interpolating\"");
+        std::process::exit(2)
+    });
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let (s, a) = (Sampling::StreamFunction, Spreading::Adjoint);
     let reference = load_velocity(s, a, Load::TangentialCorrected, 3);
