@@ -14,6 +14,7 @@
 //!   normal load puts into it, so that every pressure the solver reports is physical.
 
 pub mod gauge;
+pub mod kink_field;
 
 use crate::points::PointSet;
 use crate::space::DofMap;

@@ -1,0 +1,671 @@
+//! The kink of the tangential load taken into the transfer (docs/STUDIES.md §3, "The kink in
+//! the transfer").
+//!
+//! Across the membrane a tangential line load `f_τ` kinks the velocity, `μ[∂u/∂n] = −f_τ τ`,
+//! and a regularised transfer (the adjoint pair of Eq. 11 and Eq. 18) smears the kink over
+//! its width: the membrane velocity is first order wrong in h. Here the kink is taken out of
+//! the unknown: `u = u_R + u_J`, with a known divergence-free field `u_J = curl ψ_J`,
+//!
+//! ```text
+//! ψ_J = J(θ) · ½ e² · χ(ρ),   e = r − R(θ),   ρ = r / R(θ),
+//! ```
+//!
+//! in polar coordinates `(r, θ)` about the membrane's centroid on the axis, `r = R(θ)` the
+//! membrane (a cubic spline through the nodes, even about the axis), `χ` a C³ step from 0 at
+//! `ρ = 1/4` to 1 at `ρ = 3/4`, and `ψ_J = 0` outside (`ρ ≥ 1`). `u_J` and `∇ψ_J` vanish on
+//! the membrane; near it `u_J = −J e |∇e| τ`, so `μ(∂u_J/∂n)_in = f_τ τ` when
+//! `J = −f_τ / (μ |∇e|²)`, `|∇e|² = 1 + (R'/R)²` (a spline through the nodal values, odd about
+//! the axis). Then `−μΔu_J = −μ(Δu_J)_in + f_τ τ δ_Γ` and the smooth part solves the same
+//! equations with the **normal** nodal forces spread as before and the bulk load
+//! `μ(Δu_J)_in = μ curl(Δψ_J)` inside the membrane in place of the tangential ones:
+//!
+//! ```text
+//! −μΔu_R + ∇p = f_n n δ_Γ + μ(Δu_J)_in,   div u_R = 0,
+//! ```
+//!
+//! with the same pressure (`u_J` has none) and the membrane velocity `U = S u_R` (`u_J = 0`
+//! there). The bulk load is bounded (of the order `μJ/a`, a the capsule's size), so the
+//! composite rule that integrates it, finer where the membrane cuts a cell, converges at
+//! second order in the sub-cell.
+//!
+//! The tangential nodal loads can be smoothed along the membrane first
+//! ([`KinkSettings::smoothing`]); what the smoothing leaves stays a point force.
+//!
+//! **Status: a study option of the Rust fluid** (`ChannelFlow::kink_transfer`), not a case
+//! key. On a fixed circle it removes the tangential load's first order, with order 3.3 and the
+//! analytic field's limit (`examples/interface_order.rs`, `tests/interface_order.rs`). Coupled
+//! runs are not right yet: the field carries every mode of `J` across the whole band, and the
+//! modes the mesh resolves poorly give negative mobilities and spurious inlet pressures
+//! (`examples/kink_mobility.rs`; docs/STUDIES.md §3, "The kink in the transfer: a first
+//! prototype"). Quasi-steady Stokes only: in unsteady Stokes `ρ∂u_J/∂t` is not small (the
+//! capsule's Reynolds number is 0.35 on the paper case) and would have to enter the step's
+//! load.
+
+use crate::assembly::Assembler;
+use crate::FluidError;
+
+/// The C³ step `S(t)` (0 below 0, 1 above 1) and its first three derivatives.
+pub fn step(t: f64) -> [f64; 4] {
+    if t <= 0.0 {
+        return [0.0; 4];
+    }
+    if t >= 1.0 {
+        return [1.0, 0.0, 0.0, 0.0];
+    }
+    let (t2, t3) = (t * t, t * t * t);
+    [
+        35.0 * t2 * t2 - 84.0 * t2 * t3 + 70.0 * t3 * t3 - 20.0 * t3 * t3 * t,
+        140.0 * t3 - 420.0 * t2 * t2 + 420.0 * t2 * t3 - 140.0 * t3 * t3,
+        420.0 * t2 - 1680.0 * t3 + 2100.0 * t2 * t2 - 840.0 * t2 * t3,
+        840.0 * t - 5040.0 * t2 + 8400.0 * t3 - 4200.0 * t2 * t2,
+    ]
+}
+
+/// A function of (x, y) with its derivatives up to the third (forward-mode jet).
+#[derive(Clone, Copy, Debug)]
+pub struct Jet {
+    pub v: f64,
+    pub d: [f64; 2],
+    pub h: [[f64; 2]; 2],
+    pub t: [[[f64; 2]; 2]; 2],
+}
+
+impl Jet {
+    pub fn constant(v: f64) -> Self {
+        Jet {
+            v,
+            d: [0.0; 2],
+            h: [[0.0; 2]; 2],
+            t: [[[0.0; 2]; 2]; 2],
+        }
+    }
+
+    /// The coordinate `x_k` at value `v`.
+    pub fn variable(v: f64, k: usize) -> Self {
+        let mut j = Jet::constant(v);
+        j.d[k] = 1.0;
+        j
+    }
+
+    /// `f ∘ self` from `f, f', f'', f'''` at `self.v`.
+    pub fn compose(&self, f: [f64; 4]) -> Self {
+        let a = self;
+        let mut out = Jet::constant(f[0]);
+        for i in 0..2 {
+            out.d[i] = f[1] * a.d[i];
+            for j in 0..2 {
+                out.h[i][j] = f[1] * a.h[i][j] + f[2] * a.d[i] * a.d[j];
+                for k in 0..2 {
+                    out.t[i][j][k] = f[1] * a.t[i][j][k]
+                        + f[2] * (a.h[i][j] * a.d[k] + a.h[i][k] * a.d[j] + a.h[j][k] * a.d[i])
+                        + f[3] * a.d[i] * a.d[j] * a.d[k];
+                }
+            }
+        }
+        out
+    }
+
+    pub fn mul(&self, b: &Jet) -> Self {
+        let a = self;
+        let mut out = Jet::constant(a.v * b.v);
+        for i in 0..2 {
+            out.d[i] = a.d[i] * b.v + a.v * b.d[i];
+            for j in 0..2 {
+                out.h[i][j] = a.h[i][j] * b.v + a.d[i] * b.d[j] + a.d[j] * b.d[i] + a.v * b.h[i][j];
+                for k in 0..2 {
+                    out.t[i][j][k] = a.t[i][j][k] * b.v
+                        + a.h[i][j] * b.d[k]
+                        + a.h[i][k] * b.d[j]
+                        + a.h[j][k] * b.d[i]
+                        + a.d[i] * b.h[j][k]
+                        + a.d[j] * b.h[i][k]
+                        + a.d[k] * b.h[i][j]
+                        + a.v * b.t[i][j][k];
+                }
+            }
+        }
+        out
+    }
+
+    /// `self + s·b`.
+    pub fn add_scaled(&self, s: f64, b: &Jet) -> Self {
+        let mut out = *self;
+        out.v += s * b.v;
+        for i in 0..2 {
+            out.d[i] += s * b.d[i];
+            for j in 0..2 {
+                out.h[i][j] += s * b.h[i][j];
+                for k in 0..2 {
+                    out.t[i][j][k] += s * b.t[i][j][k];
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `r` and `θ` about `(xc, 0)` as jets of `(x, y)`.
+fn polar(x: f64, y: f64, xc: f64) -> (Jet, Jet) {
+    let (a, b) = (x - xc, y);
+    let q = a * a + b * b;
+    let r = q.sqrt();
+    let mut rj = Jet::constant(r);
+    rj.d = [a / r, b / r];
+    let r3 = r * q;
+    rj.h = [[b * b / r3, -a * b / r3], [-a * b / r3, a * a / r3]];
+    // ∂³r: from ∂_k of h_ij = (δ_ij − r̂_i r̂_j)/r.
+    let n = [a / r, b / r];
+    for i in 0..2 {
+        for j in 0..2 {
+            for k in 0..2 {
+                let dij = if i == j { 1.0 } else { 0.0 };
+                let dik = if i == k { 1.0 } else { 0.0 };
+                let djk = if j == k { 1.0 } else { 0.0 };
+                rj.t[i][j][k] =
+                    (3.0 * n[i] * n[j] * n[k] - dij * n[k] - dik * n[j] - djk * n[i]) / q;
+            }
+        }
+    }
+    let q2 = q * q;
+    let q3 = q2 * q;
+    let mut th = Jet::constant(b.atan2(a));
+    th.d = [-b / q, a / q];
+    th.h = [
+        [2.0 * a * b / q2, (b * b - a * a) / q2],
+        [(b * b - a * a) / q2, -2.0 * a * b / q2],
+    ];
+    let txxx = 2.0 * b * (b * b - 3.0 * a * a) / q3;
+    let txxy = 2.0 * a * (a * a - 3.0 * b * b) / q3;
+    let txyy = -txxx;
+    let tyyy = -txxy;
+    th.t = [[[txxx, txxy], [txxy, txyy]], [[txxy, txyy], [txyy, tyyy]]];
+    (rj, th)
+}
+
+/// A cubic spline through `(t_k, y_k)` on increasing knots, with either end clamped to a
+/// slope or natural (zero curvature).
+#[derive(Clone, Debug)]
+pub struct Spline {
+    t: Vec<f64>,
+    y: Vec<f64>,
+    m: Vec<f64>,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub enum End {
+    Slope(f64),
+    Natural,
+}
+
+impl Spline {
+    pub fn new(t: &[f64], y: &[f64], start: End, end: End) -> Self {
+        let n = t.len();
+        assert!(n >= 3 && y.len() == n);
+        let h: Vec<f64> = (0..n - 1).map(|k| t[k + 1] - t[k]).collect();
+        // Tridiagonal system for the second derivatives m_k.
+        let (mut lo, mut di, mut up, mut rhs) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for k in 1..n - 1 {
+            lo[k] = h[k - 1];
+            di[k] = 2.0 * (h[k - 1] + h[k]);
+            up[k] = h[k];
+            rhs[k] = 6.0 * ((y[k + 1] - y[k]) / h[k] - (y[k] - y[k - 1]) / h[k - 1]);
+        }
+        match start {
+            End::Slope(s) => {
+                di[0] = 2.0 * h[0];
+                up[0] = h[0];
+                rhs[0] = 6.0 * ((y[1] - y[0]) / h[0] - s);
+            }
+            End::Natural => di[0] = 1.0,
+        }
+        match end {
+            End::Slope(s) => {
+                lo[n - 1] = h[n - 2];
+                di[n - 1] = 2.0 * h[n - 2];
+                rhs[n - 1] = 6.0 * (s - (y[n - 1] - y[n - 2]) / h[n - 2]);
+            }
+            End::Natural => di[n - 1] = 1.0,
+        }
+        // Thomas algorithm.
+        for k in 1..n {
+            let w = lo[k] / di[k - 1];
+            di[k] -= w * up[k - 1];
+            rhs[k] -= w * rhs[k - 1];
+        }
+        let mut m = vec![0.0; n];
+        m[n - 1] = rhs[n - 1] / di[n - 1];
+        for k in (0..n - 1).rev() {
+            m[k] = (rhs[k] - up[k] * m[k + 1]) / di[k];
+        }
+        Spline {
+            t: t.to_vec(),
+            y: y.to_vec(),
+            m,
+        }
+    }
+
+    /// Value and first three derivatives at `s` (clamped into the knots' range).
+    pub fn eval(&self, s: f64) -> [f64; 4] {
+        let n = self.t.len();
+        let k = match self.t.partition_point(|&tk| tk <= s) {
+            0 => 0,
+            p if p >= n => n - 2,
+            p => p - 1,
+        };
+        let h = self.t[k + 1] - self.t[k];
+        let a = (self.t[k + 1] - s) / h;
+        let b = (s - self.t[k]) / h;
+        let (m0, m1, y0, y1) = (self.m[k], self.m[k + 1], self.y[k], self.y[k + 1]);
+        [
+            a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0,
+            (y1 - y0) / h - (3.0 * a * a - 1.0) / 6.0 * h * m0 + (3.0 * b * b - 1.0) / 6.0 * h * m1,
+            a * m0 + b * m1,
+            (m1 - m0) / h,
+        ]
+    }
+}
+
+/// The kink field of one membrane iterate (module doc).
+#[derive(Clone, Debug)]
+pub struct KinkField {
+    /// The centroid's x (m); the centroid is on the axis.
+    pub xc: f64,
+    radius: Spline,
+    strength: Spline,
+    viscosity: f64,
+    /// The largest `R` (m), for the bounding test.
+    pub r_max: f64,
+    inner: f64,
+    band: f64,
+}
+
+/// The field's free choices (module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KinkSettings {
+    /// `χ` is 0 below `ρ = inner` …
+    pub inner: f64,
+    /// … and 1 above `ρ = inner + width`.
+    pub width: f64,
+    /// The Gaussian that smooths the tangential load along the membrane before it enters the
+    /// field, in cells (`σ = smoothing · max(Δx, Δy)` at the node); 0: none.
+    pub smoothing: f64,
+    /// Sub-cells a side of the composite rule.
+    pub subcells: usize,
+}
+
+impl Default for KinkSettings {
+    /// The fixed circle's choices (`examples/interface_order.rs`): the band from R/4 to 3R/4,
+    /// no smoothing, 4 × 4 sub-cells.
+    fn default() -> Self {
+        KinkSettings {
+            inner: 0.25,
+            width: 0.5,
+            smoothing: 0.0,
+            subcells: 4,
+        }
+    }
+}
+
+impl KinkField {
+    /// From the half ring's nodes `points` (m; the first and the last on the axis) and its
+    /// nodal forces `forces` (N/m, Eq. 18): the field, and the nodal forces with their
+    /// tangential parts taken off (what is still spread as point forces).
+    pub fn from_membrane(
+        points: &[[f64; 2]],
+        forces: &[[f64; 2]],
+        viscosity: f64,
+        settings: KinkSettings,
+        width: &dyn Fn(f64) -> f64,
+    ) -> Result<(Self, Vec<[f64; 2]>), FluidError> {
+        let n = points.len();
+        let refuse = |what: &str| FluidError::InvalidSetting {
+            key: "coupling.kink_transfer",
+            value: what.to_string(),
+            expected: "a half ring from the axis to the axis, star-shaped about its centroid",
+        };
+        if n < 4 || points[0][1].abs() > 1e-12 || points[n - 1][1].abs() > 1e-12 {
+            return Err(refuse("a ring that does not end on the axis"));
+        }
+        // Centroid of the half ring closed along the axis.
+        let (mut area, mut mx) = (0.0, 0.0);
+        for k in 0..n {
+            let (p, q) = (points[k], points[(k + 1) % n]);
+            let cr = p[0] * q[1] - q[0] * p[1];
+            area += 0.5 * cr;
+            mx += (p[0] + q[0]) * cr / 6.0;
+        }
+        let xc = mx / area;
+        let polar_of = |p: [f64; 2]| (p[1].max(0.0).atan2(p[0] - xc), (p[0] - xc).hypot(p[1]));
+        // Order by increasing θ.
+        let order: Vec<usize> = if polar_of(points[0]).0 < polar_of(points[n - 1]).0 {
+            (0..n).collect()
+        } else {
+            (0..n).rev().collect()
+        };
+        let (theta, r): (Vec<f64>, Vec<f64>) = order.iter().map(|&k| polar_of(points[k])).unzip();
+        if theta.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(refuse("a ring that is not star-shaped about its centroid"));
+        }
+        let radius = Spline::new(&theta, &r, End::Slope(0.0), End::Slope(0.0));
+        // The tangential nodal loads g (along increasing θ), their smooth part W²g (W the
+        // binomial filter (¼, ½, ¼), odd about the axis) goes into the field; the rest stays
+        // a point force. The node-to-node modes the fluid cannot resolve would otherwise make
+        // the field oscillate across the whole band.
+        let mut tau = vec![[0.0; 2]; n];
+        let mut ds = vec![0.0; n];
+        let mut g = vec![0.0; n];
+        for i in 1..n - 1 {
+            let (a, k, b) = (order[i - 1], order[i], order[i + 1]);
+            let chord = [points[b][0] - points[a][0], points[b][1] - points[a][1]];
+            let len = chord[0].hypot(chord[1]);
+            tau[i] = [chord[0] / len, chord[1] / len];
+            let seg = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+            ds[i] = 0.5 * (seg(points[a], points[k]) + seg(points[k], points[b]));
+            g[i] = forces[k][0] * tau[i][0] + forces[k][1] * tau[i][1];
+        }
+        // The density f = g/Δs smoothed by a Gaussian of width σ = `width(x)` (m) along the
+        // arclength, odd about the axis at both ends: the field takes the modes the mesh
+        // resolves, the rest stays a point force. (Its transfer, exp(−(kσ)²/2), leaves
+        // O((kσ)²) of a smooth mode to the point forces, whose kink error is then O(h³).)
+        let mut arc = vec![0.0; n];
+        for i in 1..n {
+            let (p, q) = (points[order[i - 1]], points[order[i]]);
+            arc[i] = arc[i - 1] + (q[0] - p[0]).hypot(q[1] - p[1]);
+        }
+        let total = arc[n - 1];
+        let density: Vec<f64> = (0..n)
+            .map(|i| if ds[i] > 0.0 { g[i] / ds[i] } else { 0.0 })
+            .collect();
+        let weight: Vec<f64> = (0..n)
+            .map(|i| {
+                let seg = |a: usize, b: usize| arc[b] - arc[a];
+                match i {
+                    0 => 0.5 * seg(0, 1),
+                    _ if i == n - 1 => 0.5 * seg(n - 2, n - 1),
+                    _ => 0.5 * seg(i - 1, i + 1),
+                }
+            })
+            .collect();
+        let factor = settings.smoothing;
+        if factor > 0.0 {
+            let smooth: Vec<f64> = (0..n)
+                .map(|i| {
+                    if i == 0 || i == n - 1 {
+                        return 0.0;
+                    }
+                    let sigma = factor * width(points[order[i]][0]);
+                    if sigma <= 0.0 {
+                        return density[i];
+                    }
+                    let mut num = 0.0;
+                    for j in 0..n {
+                        let w = weight[j];
+                        let direct = ((arc[i] - arc[j]) / sigma).powi(2);
+                        // Odd images about the two ends (s = 0 and s = total).
+                        let left = ((arc[i] + arc[j]) / sigma).powi(2);
+                        let right = ((arc[i] - (2.0 * total - arc[j])) / sigma).powi(2);
+                        let kd = (-0.5 * direct).exp();
+                        num += w * density[j] * (kd - (-0.5 * left).exp() - (-0.5 * right).exp());
+                    }
+                    // Normalise by the kernel's full mass (images included, as if even).
+                    let mass: f64 = (0..n)
+                        .map(|j| {
+                            let w = weight[j];
+                            w * ((-0.5 * ((arc[i] - arc[j]) / sigma).powi(2)).exp()
+                                + (-0.5 * ((arc[i] + arc[j]) / sigma).powi(2)).exp()
+                                + (-0.5 * ((arc[i] - (2.0 * total - arc[j])) / sigma).powi(2))
+                                    .exp())
+                        })
+                        .sum();
+                    num / mass
+                })
+                .collect();
+            for i in 1..n - 1 {
+                g[i] = smooth[i] * ds[i];
+            }
+        }
+        let mut normal = forces.to_vec();
+        let mut strength = vec![0.0; n];
+        for i in 1..n - 1 {
+            let k = order[i];
+            normal[k] = [
+                forces[k][0] - g[i] * tau[i][0],
+                forces[k][1] - g[i] * tau[i][1],
+            ];
+            let rr = radius.eval(theta[i]);
+            let grad2 = 1.0 + (rr[1] / rr[0]).powi(2);
+            strength[i] = -(g[i] / ds[i]) / (viscosity * grad2);
+        }
+        let strength = Spline::new(&theta, &strength, End::Natural, End::Natural);
+        let r_max = r.iter().cloned().fold(0.0, f64::max);
+        Ok((
+            KinkField {
+                xc,
+                radius,
+                strength,
+                viscosity,
+                r_max,
+                inner: settings.inner,
+                band: settings.width,
+            },
+            normal,
+        ))
+    }
+
+    /// `ρ = r/R(θ)` at `(x, y)` (m).
+    pub fn relative_radius(&self, x: f64, y: f64) -> f64 {
+        let (a, b) = (x - self.xc, y.max(0.0));
+        a.hypot(b) / self.radius.eval(b.atan2(a))[0]
+    }
+
+    /// `ψ_J` at `(x, y)` as a jet (zero outside the band).
+    pub fn stream_jet(&self, x: f64, y: f64) -> Jet {
+        if self.relative_radius(x, y) >= 1.0 {
+            return Jet::constant(0.0);
+        }
+        self.stream_jet_continued(x, y)
+    }
+
+    /// `ψ_J`'s formula, continued across the membrane (zero only inside the band's core).
+    fn stream_jet_continued(&self, x: f64, y: f64) -> Jet {
+        if self.relative_radius(x, y) <= self.inner {
+            return Jet::constant(0.0);
+        }
+        let (r, th) = polar(x, y.max(0.0), self.xc);
+        let big_r = th.compose(self.radius.eval(th.v));
+        let j = th.compose(self.strength.eval(th.v));
+        let rv = big_r.v;
+        let inv_r = big_r.compose([
+            1.0 / rv,
+            -1.0 / (rv * rv),
+            2.0 / rv.powi(3),
+            -6.0 / rv.powi(4),
+        ]);
+        let rho = r.mul(&inv_r);
+        let s = step((rho.v - self.inner) / self.band);
+        let chi = rho.compose([
+            s[0],
+            s[1] / self.band,
+            s[2] / self.band.powi(2),
+            s[3] / self.band.powi(3),
+        ]);
+        let e = r.add_scaled(-1.0, &big_r);
+        let e2 = e.mul(&e);
+        let half_e2 = e2.compose([0.5 * e2.v, 0.5, 0.0, 0.0]);
+        j.mul(&half_e2).mul(&chi)
+    }
+
+    /// `u_J = curl ψ_J = (∂_yψ, −∂_xψ)` (m/s).
+    pub fn velocity(&self, x: f64, y: f64) -> [f64; 2] {
+        let p = self.stream_jet(x, y);
+        [p.d[1], -p.d[0]]
+    }
+
+    /// The bulk load `μ(Δu_J)_in = μ curl(Δψ_J)` (N/m³), zero outside the membrane.
+    pub fn bulk_load(&self, x: f64, y: f64) -> [f64; 2] {
+        if self.relative_radius(x, y) >= 1.0 {
+            return [0.0; 2];
+        }
+        self.bulk_load_continued(x, y)
+    }
+
+    /// The bulk load's formula continued across the membrane.
+    pub fn bulk_load_continued(&self, x: f64, y: f64) -> [f64; 2] {
+        let p = self.stream_jet_continued(x, y);
+        let lap_x = p.t[0][0][0] + p.t[0][1][1];
+        let lap_y = p.t[1][0][0] + p.t[1][1][1];
+        [self.viscosity * lap_y, -self.viscosity * lap_x]
+    }
+
+    /// The tangential load density `f_τ(θ)` (N/m²) the field carries, along increasing θ.
+    pub fn tangential_density(&self, theta: f64) -> f64 {
+        let rr = self.radius.eval(theta);
+        let j = self.strength.eval(theta)[0];
+        -self.viscosity * j * (1.0 + (rr[1] / rr[0]).powi(2))
+    }
+
+    /// The membrane point `x(θ)` (m).
+    pub fn membrane_point(&self, theta: f64) -> [f64; 2] {
+        let r = self.radius.eval(theta)[0];
+        [self.xc + r * theta.cos(), r * theta.sin()]
+    }
+}
+
+/// The 6-point rule of degree 4 on a triangle (Dunavant): barycentric points, weights
+/// summing to 1.
+const TRIANGLE_RULE: [([f64; 3], f64); 6] = [
+    (
+        [0.108103018168070, 0.445948490915965, 0.445948490915965],
+        0.223381589678011,
+    ),
+    (
+        [0.445948490915965, 0.108103018168070, 0.445948490915965],
+        0.223381589678011,
+    ),
+    (
+        [0.445948490915965, 0.445948490915965, 0.108103018168070],
+        0.223381589678011,
+    ),
+    (
+        [0.816847572980459, 0.091576213509771, 0.091576213509771],
+        0.109951743655322,
+    ),
+    (
+        [0.091576213509771, 0.816847572980459, 0.091576213509771],
+        0.109951743655322,
+    ),
+    (
+        [0.091576213509771, 0.091576213509771, 0.816847572980459],
+        0.109951743655322,
+    ),
+];
+
+/// The part of the triangle `p` (reference coordinates) where the linear interpolant of the
+/// vertex values `phi` is positive, as a fan of triangles.
+fn clip_positive(p: [[f64; 2]; 3], phi: [f64; 3]) -> Vec<[[f64; 2]; 3]> {
+    if phi.iter().all(|&v| v >= 0.0) {
+        return vec![p];
+    }
+    if phi.iter().all(|&v| v <= 0.0) {
+        return Vec::new();
+    }
+    let mut poly: Vec<[f64; 2]> = Vec::with_capacity(4);
+    for k in 0..3 {
+        let (a, b) = (k, (k + 1) % 3);
+        if phi[a] >= 0.0 {
+            poly.push(p[a]);
+        }
+        if (phi[a] > 0.0) != (phi[b] > 0.0) && phi[a] != phi[b] {
+            let t = phi[a] / (phi[a] - phi[b]);
+            if t > 0.0 && t < 1.0 {
+                poly.push([
+                    p[a][0] + t * (p[b][0] - p[a][0]),
+                    p[a][1] + t * (p[b][1] - p[a][1]),
+                ]);
+            }
+        }
+    }
+    (1..poly.len().saturating_sub(1))
+        .map(|k| [poly[0], poly[k], poly[k + 1]])
+        .collect()
+}
+
+/// `∫ μ(Δu_J)_in · v dx` over the cells the band touches, in the solver's units (the
+/// physical load over μ). Each cell is cut into `n × n` sub-squares and each of those into two
+/// triangles; on a triangle the membrane is the zero line of the linear interpolant of
+/// `1 − ρ`, the inside part is integrated by the degree-4 rule with the field's formula
+/// continued across the membrane. The rule is continuous in the membrane's position (no
+/// point switches in or out), which the coupling's quasi-Newton iteration needs. `ell` the
+/// solver's length scale (its geometry is in units of `ell`).
+pub fn load_vector(assembler: &Assembler, field: &KinkField, ell: f64, n: usize) -> Vec<f64> {
+    let mut b = vec![0.0; assembler.dofs.len()];
+    let geometry = &assembler.geometry;
+    let reach = 1.05 * field.r_max;
+    let step = 1.0 / n as f64;
+    let mut phi = vec![0.0; (n + 1) * (n + 1)];
+    for c in 0..assembler.cells() {
+        let corners = geometry.corners[c].map(|p| [p[0] * ell, p[1] * ell]);
+        let diameter = (corners[0][0] - corners[2][0])
+            .hypot(corners[0][1] - corners[2][1])
+            .max((corners[1][0] - corners[3][0]).hypot(corners[1][1] - corners[3][1]));
+        let near = corners
+            .iter()
+            .any(|p| (p[0] - field.xc).hypot(p[1]) < reach + diameter);
+        if !near {
+            continue;
+        }
+        for i in 0..=n {
+            for j in 0..=n {
+                let x = geometry.map(c, i as f64 * step, j as f64 * step);
+                phi[i * (n + 1) + j] = 1.0 - field.relative_radius(x[0] * ell, x[1] * ell);
+            }
+        }
+        if phi.iter().all(|&v| v <= 0.0) || phi.iter().all(|&v| v >= 1.0 - field.inner) {
+            continue; // outside the membrane, or inside the band's core
+        }
+        let nodes = assembler.dofs.cell_velocity_nodes(c);
+        for i in 0..n {
+            for j in 0..n {
+                let v = |a: usize, e: usize| {
+                    (
+                        [(i + a) as f64 * step, (j + e) as f64 * step],
+                        phi[(i + a) * (n + 1) + j + e],
+                    )
+                };
+                let q = [v(0, 0), v(1, 0), v(1, 1), v(0, 1)];
+                for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+                    let pts = [tri[0].0, tri[1].0, tri[2].0];
+                    let vals = [tri[0].1, tri[1].1, tri[2].1];
+                    for t in clip_positive(pts, vals) {
+                        let area = 0.5
+                            * ((t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
+                                - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1]))
+                                .abs();
+                        for (l, w) in TRIANGLE_RULE {
+                            let xi = l[0] * t[0][0] + l[1] * t[1][0] + l[2] * t[2][0];
+                            let eta = l[0] * t[0][1] + l[1] * t[1][1] + l[2] * t[2][1];
+                            let m = geometry.eval(c, xi, eta);
+                            let f = field.bulk_load_continued(m.x[0] * ell, m.x[1] * ell);
+                            if f == [0.0; 2] {
+                                continue;
+                            }
+                            let weight = w * area * m.det * ell * ell / field.viscosity;
+                            let (basis, _) = crate::space::basis::q2(xi, eta);
+                            for a in 0..9 {
+                                for d in 0..2 {
+                                    b[assembler.dofs.velocity_dof(nodes[a], d)] +=
+                                        weight * basis[a] * f[d];
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests;
