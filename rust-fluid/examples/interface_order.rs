@@ -29,7 +29,13 @@
 //! (`ChannelFlow::add_body_force_composite`, 16×16 sub-cells where the circle cuts a cell),
 //! and the membrane velocity is the stream-function sample of `u_s` (`u_J = 0` there).
 //!
-//! `cargo run --release -p capsule-fluid --example interface_order` (about 2 minutes).
+//! **The kink field from the nodes** (`transfer::kink_field`, the general construction a
+//! capsule needs): the same decomposition built by the fluid from the nodal forces alone, with
+//! splines in θ about the ring's centroid for `R(θ)` and `J(θ)`, the nodal forces' tangential
+//! parts taken off the point forces, and the bulk load integrated by clipping sub-cell
+//! triangles at the membrane. It must reproduce the correction's order and limit.
+//!
+//! `cargo run --release -p capsule-fluid --example interface_order` (about 1 minute).
 //! `tests/interface_order.rs` checks the first two rows' orders on the three coarser levels.
 
 use capsule_case::case::{
@@ -38,6 +44,7 @@ use capsule_case::case::{
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::points::PointSet;
+use capsule_fluid::transfer::kink_field::KinkSettings;
 use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use std::f64::consts::PI;
 
@@ -54,6 +61,9 @@ pub enum Load {
     Tangential,
     /// The tangential load through the kink correction.
     TangentialCorrected,
+    /// The tangential nodal forces through the kink field the fluid builds from the nodes
+    /// (`transfer::kink_field`, `KinkSettings::default()`: the same band as the correction's).
+    TangentialKinkField,
 }
 
 /// The C³ step `S(t)` (0 below 0, 1 above 1) and its first three derivatives.
@@ -176,6 +186,9 @@ pub fn load_velocity_on(
         spreading,
     };
     let mut flow = ChannelFlow::new(&mesh, settings).expect("the seed channel's fluid");
+    if load == Load::TangentialKinkField {
+        flow.kink_transfer = Some(KinkSettings::default());
+    }
     let theta = |k: usize| PI * k as f64 / segments as f64;
     let ds = PI * RADIUS / segments as f64;
     let points: Vec<[f64; 2]> = (0..=segments)
@@ -191,7 +204,9 @@ pub fn load_velocity_on(
             };
             let (direction, density) = match load {
                 Load::Normal => ([th.cos(), th.sin()], (2.0 * th).cos()),
-                Load::Tangential => ([-th.sin(), th.cos()], (2.0 * th).sin()),
+                Load::Tangential | Load::TangentialKinkField => {
+                    ([-th.sin(), th.cos()], (2.0 * th).sin())
+                }
                 Load::TangentialCorrected => ([0.0, 0.0], 0.0),
             };
             direction.map(|c| weight * AMPLITUDE * density * c)
@@ -248,6 +263,11 @@ fn main() {
             stream,
             Load::TangentialCorrected,
             "stream function, tangential load, kink correction",
+        ),
+        (
+            stream,
+            Load::TangentialKinkField,
+            "stream function, tangential load, kink field from the nodes",
         ),
         (basis, Load::Normal, "Q2 basis, normal load"),
         (basis, Load::Tangential, "Q2 basis, tangential load"),

@@ -114,6 +114,10 @@ pub struct State {
     pub time: f64,
 }
 
+/// The load vector of the point forces, their located points, and the forces actually
+/// spread (the nodal forces, or their normal parts under the kink field).
+pub(crate) type PointLoad = (Vec<f64>, PointSet, Vec<[f64; 2]>);
+
 /// The Rust FEM solver of the channel flow.
 pub struct ChannelFlow {
     pub mesh: QuadMesh,
@@ -154,6 +158,11 @@ pub struct ChannelFlow {
     pub(crate) history_load: Option<((u64, u64), Vec<f64>)>,
     /// The steady single-phase solution once computed.
     steady: Option<Vec<f64>>,
+    /// The tangential load through the kink field (`transfer::kink_field`) instead of point
+    /// forces. A study option of the fixed-membrane examples, not a case key: coupled runs
+    /// with it are not right yet (docs/STUDIES.md §3, "The kink in the transfer: a first
+    /// prototype").
+    pub kink_transfer: Option<crate::transfer::kink_field::KinkSettings>,
 }
 
 impl ChannelFlow {
@@ -214,6 +223,7 @@ impl ChannelFlow {
             trial_gauge: None,
             history_load: None,
             steady: None,
+            kink_transfer: None,
         })
     }
 
@@ -349,16 +359,38 @@ impl ChannelFlow {
         &self,
         points: &[[f64; 2]],
         forces: &[[f64; 2]],
-    ) -> Result<(Vec<f64>, PointSet), FluidError> {
+    ) -> Result<PointLoad, FluidError> {
         if points.len() != forces.len() {
             return Err(FluidError::LengthMismatch(points.len(), forces.len()));
         }
         let set = PointSet::locate(&self.mesh, self.dofs(), points)?;
         let mut b = self.fixed_load.clone();
         let scale = 1.0 / self.settings.viscosity;
+        let spread = if let (Some(kink), false) = (self.kink_transfer, points.is_empty()) {
+            let (field, normal) = crate::transfer::kink_field::KinkField::from_membrane(
+                points,
+                forces,
+                self.settings.viscosity,
+                kink,
+                &|x| {
+                    let ch = &self.mesh.channel;
+                    (ch.length / self.mesh.nx as f64).max(ch.height(x) / self.mesh.ny as f64)
+                },
+            )?;
+            let bulk = crate::transfer::kink_field::load_vector(
+                &self.assembler,
+                &field,
+                self.scale,
+                kink.subcells,
+            );
+            b.iter_mut().zip(&bulk).for_each(|(bk, v)| *bk += v);
+            normal
+        } else {
+            forces.to_vec()
+        };
         self.transfer
-            .spread(self.dofs(), &set, points, forces, scale, &mut b);
-        Ok((b, set))
+            .spread(self.dofs(), &set, points, &spread, scale, &mut b);
+        Ok((b, set, spread))
     }
 
     /// The steady problem with point forces: Stokes, or Navier–Stokes by Newton's method
@@ -368,7 +400,7 @@ impl ChannelFlow {
         points: &[[f64; 2]],
         forces: &[[f64; 2]],
     ) -> Result<Vec<f64>, FluidError> {
-        let (b, set) = self.point_load(points, forces)?;
+        let (b, set, spread) = self.point_load(points, forces)?;
         let k = self.symmetric_operator(0.0)?;
         let stokes = self.solve_cached(k, b.clone())?;
         let mut u = if self.settings.inertia != Inertia::Full {
@@ -376,7 +408,7 @@ impl ChannelFlow {
         } else {
             self.newton(stokes, &b)?
         };
-        self.correct_pressure(&set, points, forces, &mut u)?;
+        self.correct_pressure(&set, points, &spread, &mut u)?;
         Ok(u)
     }
 

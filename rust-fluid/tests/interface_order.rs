@@ -12,18 +12,25 @@ mod example;
 use capsule_case::case::{Sampling, Spreading};
 use example::{load_velocity, Load};
 
-/// The observed order of the max-norm differences between levels 0–1 and 1–2.
-fn order(sampling: Sampling, spreading: Spreading) -> f64 {
+fn difference(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1]))
+        .fold(0.0, f64::max)
+}
+
+/// The observed order of the max-norm differences between levels 0–1 and 1–2, and the finest
+/// level.
+fn order_of(sampling: Sampling, spreading: Spreading, load: Load) -> (f64, Vec<[f64; 2]>) {
     let levels: Vec<Vec<[f64; 2]>> = (0..3)
-        .map(|l| load_velocity(sampling, spreading, Load::Normal, l))
+        .map(|l| load_velocity(sampling, spreading, load, l))
         .collect();
-    let difference = |a: &[[f64; 2]], b: &[[f64; 2]]| {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x[0] - y[0]).hypot(x[1] - y[1]))
-            .fold(0.0, f64::max)
-    };
-    (difference(&levels[1], &levels[0]) / difference(&levels[2], &levels[1])).log2()
+    let order = (difference(&levels[1], &levels[0]) / difference(&levels[2], &levels[1])).log2();
+    (order, levels[2].clone())
+}
+
+fn order(sampling: Sampling, spreading: Spreading) -> f64 {
+    order_of(sampling, spreading, Load::Normal).0
 }
 
 #[test]
@@ -38,5 +45,36 @@ fn the_stream_function_transfer_is_second_order_under_a_normal_load() {
     assert!(
         (0.8..1.3).contains(&basis),
         "Q2 basis: order {basis:.3}, 1 expected"
+    );
+}
+
+/// The kink field the fluid builds from the nodes (`transfer::kink_field`) removes the
+/// tangential load's first order as the analytic correction of the same circle does: order
+/// above 2.5 (3.3 measured) where the point forces give 1, and the same velocities on ny = 36
+/// within 1e-3 of the largest (4e-6 measured). A wrong sign, spline or cut-cell rule in the
+/// field would leave the order at 1 or converge elsewhere.
+#[test]
+fn the_kink_field_from_the_nodes_removes_the_tangential_first_order() {
+    let stream = (Sampling::StreamFunction, Spreading::Adjoint);
+    let (field, finest) = order_of(stream.0, stream.1, Load::TangentialKinkField);
+    let (point, _) = order_of(stream.0, stream.1, Load::Tangential);
+    let analytic = load_velocity(stream.0, stream.1, Load::TangentialCorrected, 2);
+    let scale = analytic
+        .iter()
+        .map(|u| u[0].hypot(u[1]))
+        .fold(0.0, f64::max);
+    let gap = difference(&finest, &analytic) / scale;
+    println!("orders: kink field {field:.3}, point forces {point:.3}; gap to the analytic field {gap:.2e}");
+    assert!(
+        field > 2.5,
+        "kink field: order {field:.3}, 3 or more expected"
+    );
+    assert!(
+        (0.8..1.3).contains(&point),
+        "point forces: order {point:.3}, 1 expected"
+    );
+    assert!(
+        gap < 1e-3,
+        "kink field against the analytic one on ny = 36: {gap:.2e}"
     );
 }

@@ -92,7 +92,7 @@ impl ChannelFlow {
                 expected: "a positive finite step",
             });
         }
-        let (mut b, set) = self.point_load(points, forces)?;
+        let (mut b, set, spread) = self.point_load(points, forces)?;
         let inertia = self.settings.inertia;
         let u = if inertia == Inertia::None {
             let k = self.symmetric_operator(0.0)?;
@@ -146,7 +146,7 @@ impl ChannelFlow {
         };
         // The gauge pressure of the trial enters its inlet pressure through the gauge's
         // functional; the field is corrected once, at commit (`transfer::gauge`).
-        let gauge = self.gauge_load(&set, points, forces)?;
+        let gauge = self.gauge_load(&set, points, &spread)?;
         let gauge_inlet = gauge.as_ref().map_or(0.0, |d| self.gauge_inlet_pressure(d));
         let out = StepOutput {
             velocities: self.transfer.sample(self.dofs(), &set, points, &u),
