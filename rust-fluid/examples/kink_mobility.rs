@@ -12,7 +12,8 @@
 //! at the nodes; an estimate, not a reference).
 //!
 //! `cargo run --release -p capsule-fluid --example kink_mobility -- [ny] [segments]
-//! [smoothing] [inner] [width]` (defaults 9, 80, 0, 0.25, 0.5: `KinkSettings`).
+//! [smoothing] [inner] [width] [levels] [depth]` (defaults 9, 80, 0, 0.25, 0.5, 1, 3:
+//! `KinkSettings`).
 
 use capsule_case::case::{
     Inertia, MeshSpec, Sampling, Spreading, StreamSpline, TimeScheme, ViscousForm,
@@ -40,6 +41,8 @@ fn main() {
         smoothing: arg(3, 0.0),
         inner: arg(4, 0.25),
         width: arg(5, 0.5),
+        levels: arg(6, 1),
+        depth: arg(7, 3.0),
         ..KinkSettings::default()
     };
     let (radius, x0, mu, mean) = (0.3185e-3, 0.75e-3, 1e-3, 1e-3);

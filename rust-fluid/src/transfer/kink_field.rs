@@ -29,7 +29,10 @@
 //! second order in the sub-cell.
 //!
 //! The tangential nodal loads can be smoothed along the membrane first
-//! ([`KinkSettings::smoothing`]); what the smoothing leaves stays a point force.
+//! ([`KinkSettings::smoothing`]); what the smoothing leaves stays a point force. With
+//! [`KinkSettings::levels`] > 1 the smoothed load is split into Gaussian band-passes, each
+//! carried in a band whose depth follows its width, so that a mode decays into the capsule
+//! over a depth of the order of its wavelength.
 //!
 //! **Status: a study option of the Rust fluid** (`ChannelFlow::kink_transfer`), not a case
 //! key. On a fixed circle it removes the tangential load's first order, with order 3.3 and the
@@ -272,12 +275,55 @@ pub struct KinkField {
     /// The centroid's x (m); the centroid is on the axis.
     pub xc: f64,
     radius: Spline,
-    strength: Spline,
+    levels: Vec<Level>,
     viscosity: f64,
     /// The largest `R` (m), for the bounding test.
     pub r_max: f64,
+    /// The deepest level's inner edge: `ψ_J = 0` below it.
+    inner: f64,
+}
+
+/// One level of the field: its strength `J_ℓ(θ)` and its band, `χ_ℓ` from 0 at
+/// `ρ = inner` to 1 at `inner + band`.
+#[derive(Clone, Debug)]
+struct Level {
+    strength: Spline,
     inner: f64,
     band: f64,
+}
+
+/// The density `f` (at arclengths `arc`, odd about both ends) smoothed by a Gaussian of width
+/// `sigma(i)` (m) at node `i`, normalised by the kernel's mass with its images.
+fn gaussian(f: &[f64], arc: &[f64], sigma: &dyn Fn(usize) -> f64) -> Vec<f64> {
+    let n = f.len();
+    let total = arc[n - 1];
+    let weight: Vec<f64> = (0..n)
+        .map(|i| match i {
+            0 => 0.5 * (arc[1] - arc[0]),
+            _ if i == n - 1 => 0.5 * (arc[n - 1] - arc[n - 2]),
+            _ => 0.5 * (arc[i + 1] - arc[i - 1]),
+        })
+        .collect();
+    (0..n)
+        .map(|i| {
+            let s = sigma(i);
+            if i == 0 || i == n - 1 || s <= 0.0 {
+                return if i == 0 || i == n - 1 { 0.0 } else { f[i] };
+            }
+            let kernel = |d: f64| (-0.5 * (d / s).powi(2)).exp();
+            let (mut num, mut mass) = (0.0, 0.0);
+            for j in 0..n {
+                let (direct, left, right) = (
+                    kernel(arc[i] - arc[j]),
+                    kernel(arc[i] + arc[j]),
+                    kernel(arc[i] - (2.0 * total - arc[j])),
+                );
+                num += weight[j] * f[j] * (direct - left - right);
+                mass += weight[j] * (direct + left + right);
+            }
+            num / mass
+        })
+        .collect()
 }
 
 /// The field's free choices (module doc).
@@ -292,6 +338,10 @@ pub struct KinkSettings {
     pub smoothing: f64,
     /// Sub-cells a side of the composite rule.
     pub subcells: usize,
+    /// Levels of smoothing (module doc): 1 carries the smoothed load in one band.
+    pub levels: usize,
+    /// A level's band depth in units of its Gaussian's width (levels after the first).
+    pub depth: f64,
 }
 
 impl Default for KinkSettings {
@@ -303,6 +353,8 @@ impl Default for KinkSettings {
             width: 0.5,
             smoothing: 0.0,
             subcells: 4,
+            levels: 1,
+            depth: 3.0,
         }
     }
 }
@@ -348,10 +400,7 @@ impl KinkField {
             return Err(refuse("a ring that is not star-shaped about its centroid"));
         }
         let radius = Spline::new(&theta, &r, End::Slope(0.0), End::Slope(0.0));
-        // The tangential nodal loads g (along increasing θ), their smooth part W²g (W the
-        // binomial filter (¼, ½, ¼), odd about the axis) goes into the field; the rest stays
-        // a point force. The node-to-node modes the fluid cannot resolve would otherwise make
-        // the field oscillate across the whole band.
+        // The tangential nodal loads g along increasing θ (central chords).
         let mut tau = vec![[0.0; 2]; n];
         let mut ds = vec![0.0; n];
         let mut g = vec![0.0; n];
@@ -364,90 +413,74 @@ impl KinkField {
             ds[i] = 0.5 * (seg(points[a], points[k]) + seg(points[k], points[b]));
             g[i] = forces[k][0] * tau[i][0] + forces[k][1] * tau[i][1];
         }
-        // The density f = g/Δs smoothed by a Gaussian of width σ = `width(x)` (m) along the
-        // arclength, odd about the axis at both ends: the field takes the modes the mesh
-        // resolves, the rest stays a point force. (Its transfer, exp(−(kσ)²/2), leaves
-        // O((kσ)²) of a smooth mode to the point forces, whose kink error is then O(h³).)
         let mut arc = vec![0.0; n];
         for i in 1..n {
             let (p, q) = (points[order[i - 1]], points[order[i]]);
             arc[i] = arc[i - 1] + (q[0] - p[0]).hypot(q[1] - p[1]);
         }
-        let total = arc[n - 1];
         let density: Vec<f64> = (0..n)
             .map(|i| if ds[i] > 0.0 { g[i] / ds[i] } else { 0.0 })
             .collect();
-        let weight: Vec<f64> = (0..n)
-            .map(|i| {
-                let seg = |a: usize, b: usize| arc[b] - arc[a];
-                match i {
-                    0 => 0.5 * seg(0, 1),
-                    _ if i == n - 1 => 0.5 * seg(n - 2, n - 1),
-                    _ => 0.5 * seg(i - 1, i + 1),
-                }
-            })
-            .collect();
-        let factor = settings.smoothing;
-        if factor > 0.0 {
-            let smooth: Vec<f64> = (0..n)
+        // The levels, coarsest first: level ℓ carries G_ℓ f − G_{ℓ−1} f (G_ℓ the Gaussian of
+        // width σ_ℓ = smoothing·2^(L−1−ℓ)·h, G_{−1} = 0) in a band of depth
+        // min(3/4, depth·σ_ℓ/R̄) below the membrane (the coarsest level the whole band), so that
+        // each mode decays into the capsule over a depth of the order of its wavelength. One
+        // level without smoothing carries f itself.
+        let mean_radius = r.iter().sum::<f64>() / n as f64;
+        let levels = settings.levels.max(1);
+        let mut previous = vec![0.0; n];
+        let mut carried = vec![0.0; n];
+        let mut field_levels = Vec::with_capacity(levels);
+        for l in 0..levels {
+            let scale = settings.smoothing * 2f64.powi((levels - 1 - l) as i32);
+            let smooth: Vec<f64> = if scale > 0.0 {
+                gaussian(&density, &arc, &|i| scale * width(points[order[i]][0]))
+            } else {
+                density.clone()
+            };
+            let part: Vec<f64> = (0..n).map(|i| smooth[i] - previous[i]).collect();
+            let (inner, band) = if l == 0 || scale <= 0.0 {
+                (settings.inner, settings.width)
+            } else {
+                let sigma = scale * width(points[order[n / 2]][0]);
+                let depth = (settings.depth * sigma / mean_radius).min(1.0 - settings.inner);
+                (1.0 - depth, depth * 2.0 / 3.0)
+            };
+            let strength: Vec<f64> = (0..n)
                 .map(|i| {
                     if i == 0 || i == n - 1 {
                         return 0.0;
                     }
-                    let sigma = factor * width(points[order[i]][0]);
-                    if sigma <= 0.0 {
-                        return density[i];
-                    }
-                    let mut num = 0.0;
-                    for j in 0..n {
-                        let w = weight[j];
-                        let direct = ((arc[i] - arc[j]) / sigma).powi(2);
-                        // Odd images about the two ends (s = 0 and s = total).
-                        let left = ((arc[i] + arc[j]) / sigma).powi(2);
-                        let right = ((arc[i] - (2.0 * total - arc[j])) / sigma).powi(2);
-                        let kd = (-0.5 * direct).exp();
-                        num += w * density[j] * (kd - (-0.5 * left).exp() - (-0.5 * right).exp());
-                    }
-                    // Normalise by the kernel's full mass (images included, as if even).
-                    let mass: f64 = (0..n)
-                        .map(|j| {
-                            let w = weight[j];
-                            w * ((-0.5 * ((arc[i] - arc[j]) / sigma).powi(2)).exp()
-                                + (-0.5 * ((arc[i] + arc[j]) / sigma).powi(2)).exp()
-                                + (-0.5 * ((arc[i] - (2.0 * total - arc[j])) / sigma).powi(2))
-                                    .exp())
-                        })
-                        .sum();
-                    num / mass
+                    let rr = radius.eval(theta[i]);
+                    -part[i] / (viscosity * (1.0 + (rr[1] / rr[0]).powi(2)))
                 })
                 .collect();
-            for i in 1..n - 1 {
-                g[i] = smooth[i] * ds[i];
+            field_levels.push(Level {
+                strength: Spline::new(&theta, &strength, End::Natural, End::Natural),
+                inner,
+                band,
+            });
+            for i in 0..n {
+                carried[i] += part[i];
             }
+            previous = smooth;
         }
         let mut normal = forces.to_vec();
-        let mut strength = vec![0.0; n];
         for i in 1..n - 1 {
             let k = order[i];
-            normal[k] = [
-                forces[k][0] - g[i] * tau[i][0],
-                forces[k][1] - g[i] * tau[i][1],
-            ];
-            let rr = radius.eval(theta[i]);
-            let grad2 = 1.0 + (rr[1] / rr[0]).powi(2);
-            strength[i] = -(g[i] / ds[i]) / (viscosity * grad2);
+            let gi = carried[i] * ds[i];
+            normal[k] = [forces[k][0] - gi * tau[i][0], forces[k][1] - gi * tau[i][1]];
         }
-        let strength = Spline::new(&theta, &strength, End::Natural, End::Natural);
         let r_max = r.iter().cloned().fold(0.0, f64::max);
+        let inner = field_levels.iter().map(|l| l.inner).fold(1.0, f64::min);
         Ok((
             KinkField {
                 xc,
                 radius,
-                strength,
+                levels: field_levels,
                 viscosity,
                 r_max,
-                inner: settings.inner,
-                band: settings.width,
+                inner,
             },
             normal,
         ))
@@ -474,7 +507,6 @@ impl KinkField {
         }
         let (r, th) = polar(x, y.max(0.0), self.xc);
         let big_r = th.compose(self.radius.eval(th.v));
-        let j = th.compose(self.strength.eval(th.v));
         let rv = big_r.v;
         let inv_r = big_r.compose([
             1.0 / rv,
@@ -483,17 +515,21 @@ impl KinkField {
             -6.0 / rv.powi(4),
         ]);
         let rho = r.mul(&inv_r);
-        let s = step((rho.v - self.inner) / self.band);
-        let chi = rho.compose([
-            s[0],
-            s[1] / self.band,
-            s[2] / self.band.powi(2),
-            s[3] / self.band.powi(3),
-        ]);
         let e = r.add_scaled(-1.0, &big_r);
         let e2 = e.mul(&e);
         let half_e2 = e2.compose([0.5 * e2.v, 0.5, 0.0, 0.0]);
-        j.mul(&half_e2).mul(&chi)
+        let mut psi = Jet::constant(0.0);
+        for level in &self.levels {
+            if rho.v <= level.inner {
+                continue;
+            }
+            let w = level.band;
+            let s = step((rho.v - level.inner) / w);
+            let chi = rho.compose([s[0], s[1] / w, s[2] / (w * w), s[3] / (w * w * w)]);
+            let j = th.compose(level.strength.eval(th.v));
+            psi = psi.add_scaled(1.0, &j.mul(&chi));
+        }
+        psi.mul(&half_e2)
     }
 
     /// `u_J = curl ψ_J = (∂_yψ, −∂_xψ)` (m/s).
@@ -521,7 +557,7 @@ impl KinkField {
     /// The tangential load density `f_τ(θ)` (N/m²) the field carries, along increasing θ.
     pub fn tangential_density(&self, theta: f64) -> f64 {
         let rr = self.radius.eval(theta);
-        let j = self.strength.eval(theta)[0];
+        let j: f64 = self.levels.iter().map(|l| l.strength.eval(theta)[0]).sum();
         -self.viscosity * j * (1.0 + (rr[1] / rr[0]).powi(2))
     }
 
