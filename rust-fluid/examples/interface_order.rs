@@ -44,7 +44,7 @@ use capsule_case::case::{
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::points::PointSet;
-use capsule_fluid::transfer::kink_field::KinkSettings;
+use capsule_fluid::transfer::kink_field::{step, KinkSettings};
 use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use std::f64::consts::PI;
 
@@ -64,23 +64,6 @@ pub enum Load {
     /// The tangential nodal forces through the kink field the fluid builds from the nodes
     /// (`transfer::kink_field`, `KinkSettings::default()`: the same band as the correction's).
     TangentialKinkField,
-}
-
-/// The C³ step `S(t)` (0 below 0, 1 above 1) and its first three derivatives.
-fn step(t: f64) -> [f64; 4] {
-    if t <= 0.0 {
-        return [0.0; 4];
-    }
-    if t >= 1.0 {
-        return [1.0, 0.0, 0.0, 0.0];
-    }
-    let (t2, t3) = (t * t, t * t * t);
-    [
-        35.0 * t2 * t2 - 84.0 * t2 * t3 + 70.0 * t3 * t3 - 20.0 * t3 * t3 * t,
-        140.0 * t3 - 420.0 * t2 * t2 + 420.0 * t2 * t3 - 140.0 * t3 * t3,
-        420.0 * t2 - 1680.0 * t3 + 2100.0 * t2 * t2 - 840.0 * t2 * t3,
-        840.0 * t - 5040.0 * t2 + 8400.0 * t3 - 4200.0 * t2 * t2,
-    ]
 }
 
 /// The bulk load `μΔu_J = μ curl(Δψ_J)` (N/m³) of the kink correction at `(x, y)` (m).

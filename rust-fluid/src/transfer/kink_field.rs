@@ -568,35 +568,6 @@ impl KinkField {
     }
 }
 
-/// The 6-point rule of degree 4 on a triangle (Dunavant): barycentric points, weights
-/// summing to 1.
-const TRIANGLE_RULE: [([f64; 3], f64); 6] = [
-    (
-        [0.108103018168070, 0.445948490915965, 0.445948490915965],
-        0.223381589678011,
-    ),
-    (
-        [0.445948490915965, 0.108103018168070, 0.445948490915965],
-        0.223381589678011,
-    ),
-    (
-        [0.445948490915965, 0.445948490915965, 0.108103018168070],
-        0.223381589678011,
-    ),
-    (
-        [0.816847572980459, 0.091576213509771, 0.091576213509771],
-        0.109951743655322,
-    ),
-    (
-        [0.091576213509771, 0.816847572980459, 0.091576213509771],
-        0.109951743655322,
-    ),
-    (
-        [0.091576213509771, 0.091576213509771, 0.816847572980459],
-        0.109951743655322,
-    ),
-];
-
 /// The part of the triangle `p` (reference coordinates) where the linear interpolant of the
 /// vertex values `phi` is positive, as a fan of triangles.
 fn clip_positive(p: [[f64; 2]; 3], phi: [f64; 3]) -> Vec<[[f64; 2]; 3]> {
@@ -678,7 +649,7 @@ pub fn load_vector(assembler: &Assembler, field: &KinkField, ell: f64, n: usize)
                             * ((t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
                                 - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1]))
                                 .abs();
-                        for (l, w) in TRIANGLE_RULE {
+                        for (l, w) in crate::quadrature::TRIANGLE_RULE {
                             let xi = l[0] * t[0][0] + l[1] * t[1][0] + l[2] * t[2][0];
                             let eta = l[0] * t[0][1] + l[1] * t[1][1] + l[2] * t[2][1];
                             let m = geometry.eval(c, xi, eta);
