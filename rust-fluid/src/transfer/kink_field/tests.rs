@@ -200,3 +200,36 @@ fn polar_jets_match_finite_differences() {
         }
     }
 }
+
+#[test]
+fn the_triangle_rule_is_exact_to_degree_four_and_the_clip_keeps_the_positive_part() {
+    let fact = |n: u32| (1..=n).map(f64::from).product::<f64>();
+    for a in 0..=4u32 {
+        for b in 0..=(4 - a) {
+            // ∫ x^a y^b over the unit right triangle = a! b! / (a + b + 2)!.
+            let exact = fact(a) * fact(b) / fact(a + b + 2);
+            let rule: f64 = crate::quadrature::TRIANGLE_RULE
+                .iter()
+                .map(|(l, w)| 0.5 * w * l[1].powi(a as i32) * l[2].powi(b as i32))
+                .sum();
+            assert!(
+                (rule - exact).abs() < 1e-14,
+                "x^{a} y^{b}: {rule} vs {exact}"
+            );
+        }
+    }
+    // φ = x + y − ½ on the unit right triangle: the part φ > 0 has area ½ − ⅛.
+    let tri = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let parts = clip_positive(tri, [-0.5, 0.5, 0.5]);
+    let area: f64 = parts
+        .iter()
+        .map(|t| {
+            0.5 * ((t[1][0] - t[0][0]) * (t[2][1] - t[0][1])
+                - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1]))
+                .abs()
+        })
+        .sum();
+    assert!((area - 0.375).abs() < 1e-15, "clipped area {area}");
+    assert!(clip_positive(tri, [-1.0, -1.0, -0.5]).is_empty());
+    assert_eq!(clip_positive(tri, [1.0, 0.0, 2.0]).len(), 1);
+}
