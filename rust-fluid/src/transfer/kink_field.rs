@@ -44,8 +44,15 @@
 //! capsule's Reynolds number is 0.35 on the paper case) and would have to enter the step's
 //! load.
 
+mod jet;
+mod spline;
+
+pub use jet::Jet;
+pub use spline::{End, Spline};
+
 use crate::assembly::Assembler;
 use crate::FluidError;
+use jet::polar;
 
 /// The C³ step `S(t)` (0 below 0, 1 above 1) and its first three derivatives.
 pub fn step(t: f64) -> [f64; 4] {
@@ -62,211 +69,6 @@ pub fn step(t: f64) -> [f64; 4] {
         420.0 * t2 - 1680.0 * t3 + 2100.0 * t2 * t2 - 840.0 * t2 * t3,
         840.0 * t - 5040.0 * t2 + 8400.0 * t3 - 4200.0 * t2 * t2,
     ]
-}
-
-/// A function of (x, y) with its derivatives up to the third (forward-mode jet).
-#[derive(Clone, Copy, Debug)]
-pub struct Jet {
-    pub v: f64,
-    pub d: [f64; 2],
-    pub h: [[f64; 2]; 2],
-    pub t: [[[f64; 2]; 2]; 2],
-}
-
-impl Jet {
-    pub fn constant(v: f64) -> Self {
-        Jet {
-            v,
-            d: [0.0; 2],
-            h: [[0.0; 2]; 2],
-            t: [[[0.0; 2]; 2]; 2],
-        }
-    }
-
-    /// The coordinate `x_k` at value `v`.
-    pub fn variable(v: f64, k: usize) -> Self {
-        let mut j = Jet::constant(v);
-        j.d[k] = 1.0;
-        j
-    }
-
-    /// `f ∘ self` from `f, f', f'', f'''` at `self.v`.
-    pub fn compose(&self, f: [f64; 4]) -> Self {
-        let a = self;
-        let mut out = Jet::constant(f[0]);
-        for i in 0..2 {
-            out.d[i] = f[1] * a.d[i];
-            for j in 0..2 {
-                out.h[i][j] = f[1] * a.h[i][j] + f[2] * a.d[i] * a.d[j];
-                for k in 0..2 {
-                    out.t[i][j][k] = f[1] * a.t[i][j][k]
-                        + f[2] * (a.h[i][j] * a.d[k] + a.h[i][k] * a.d[j] + a.h[j][k] * a.d[i])
-                        + f[3] * a.d[i] * a.d[j] * a.d[k];
-                }
-            }
-        }
-        out
-    }
-
-    pub fn mul(&self, b: &Jet) -> Self {
-        let a = self;
-        let mut out = Jet::constant(a.v * b.v);
-        for i in 0..2 {
-            out.d[i] = a.d[i] * b.v + a.v * b.d[i];
-            for j in 0..2 {
-                out.h[i][j] = a.h[i][j] * b.v + a.d[i] * b.d[j] + a.d[j] * b.d[i] + a.v * b.h[i][j];
-                for k in 0..2 {
-                    out.t[i][j][k] = a.t[i][j][k] * b.v
-                        + a.h[i][j] * b.d[k]
-                        + a.h[i][k] * b.d[j]
-                        + a.h[j][k] * b.d[i]
-                        + a.d[i] * b.h[j][k]
-                        + a.d[j] * b.h[i][k]
-                        + a.d[k] * b.h[i][j]
-                        + a.v * b.t[i][j][k];
-                }
-            }
-        }
-        out
-    }
-
-    /// `self + s·b`.
-    pub fn add_scaled(&self, s: f64, b: &Jet) -> Self {
-        let mut out = *self;
-        out.v += s * b.v;
-        for i in 0..2 {
-            out.d[i] += s * b.d[i];
-            for j in 0..2 {
-                out.h[i][j] += s * b.h[i][j];
-                for k in 0..2 {
-                    out.t[i][j][k] += s * b.t[i][j][k];
-                }
-            }
-        }
-        out
-    }
-}
-
-/// `r` and `θ` about `(xc, 0)` as jets of `(x, y)`.
-fn polar(x: f64, y: f64, xc: f64) -> (Jet, Jet) {
-    let (a, b) = (x - xc, y);
-    let q = a * a + b * b;
-    let r = q.sqrt();
-    let mut rj = Jet::constant(r);
-    rj.d = [a / r, b / r];
-    let r3 = r * q;
-    rj.h = [[b * b / r3, -a * b / r3], [-a * b / r3, a * a / r3]];
-    // ∂³r: from ∂_k of h_ij = (δ_ij − r̂_i r̂_j)/r.
-    let n = [a / r, b / r];
-    for i in 0..2 {
-        for j in 0..2 {
-            for k in 0..2 {
-                let dij = if i == j { 1.0 } else { 0.0 };
-                let dik = if i == k { 1.0 } else { 0.0 };
-                let djk = if j == k { 1.0 } else { 0.0 };
-                rj.t[i][j][k] =
-                    (3.0 * n[i] * n[j] * n[k] - dij * n[k] - dik * n[j] - djk * n[i]) / q;
-            }
-        }
-    }
-    let q2 = q * q;
-    let q3 = q2 * q;
-    let mut th = Jet::constant(b.atan2(a));
-    th.d = [-b / q, a / q];
-    th.h = [
-        [2.0 * a * b / q2, (b * b - a * a) / q2],
-        [(b * b - a * a) / q2, -2.0 * a * b / q2],
-    ];
-    let txxx = 2.0 * b * (b * b - 3.0 * a * a) / q3;
-    let txxy = 2.0 * a * (a * a - 3.0 * b * b) / q3;
-    let txyy = -txxx;
-    let tyyy = -txxy;
-    th.t = [[[txxx, txxy], [txxy, txyy]], [[txxy, txyy], [txyy, tyyy]]];
-    (rj, th)
-}
-
-/// A cubic spline through `(t_k, y_k)` on increasing knots, with either end clamped to a
-/// slope or natural (zero curvature).
-#[derive(Clone, Debug)]
-pub struct Spline {
-    t: Vec<f64>,
-    y: Vec<f64>,
-    m: Vec<f64>,
-}
-
-#[derive(Clone, Copy, Debug)]
-pub enum End {
-    Slope(f64),
-    Natural,
-}
-
-impl Spline {
-    pub fn new(t: &[f64], y: &[f64], start: End, end: End) -> Self {
-        let n = t.len();
-        assert!(n >= 3 && y.len() == n);
-        let h: Vec<f64> = (0..n - 1).map(|k| t[k + 1] - t[k]).collect();
-        // Tridiagonal system for the second derivatives m_k.
-        let (mut lo, mut di, mut up, mut rhs) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for k in 1..n - 1 {
-            lo[k] = h[k - 1];
-            di[k] = 2.0 * (h[k - 1] + h[k]);
-            up[k] = h[k];
-            rhs[k] = 6.0 * ((y[k + 1] - y[k]) / h[k] - (y[k] - y[k - 1]) / h[k - 1]);
-        }
-        match start {
-            End::Slope(s) => {
-                di[0] = 2.0 * h[0];
-                up[0] = h[0];
-                rhs[0] = 6.0 * ((y[1] - y[0]) / h[0] - s);
-            }
-            End::Natural => di[0] = 1.0,
-        }
-        match end {
-            End::Slope(s) => {
-                lo[n - 1] = h[n - 2];
-                di[n - 1] = 2.0 * h[n - 2];
-                rhs[n - 1] = 6.0 * (s - (y[n - 1] - y[n - 2]) / h[n - 2]);
-            }
-            End::Natural => di[n - 1] = 1.0,
-        }
-        // Thomas algorithm.
-        for k in 1..n {
-            let w = lo[k] / di[k - 1];
-            di[k] -= w * up[k - 1];
-            rhs[k] -= w * rhs[k - 1];
-        }
-        let mut m = vec![0.0; n];
-        m[n - 1] = rhs[n - 1] / di[n - 1];
-        for k in (0..n - 1).rev() {
-            m[k] = (rhs[k] - up[k] * m[k + 1]) / di[k];
-        }
-        Spline {
-            t: t.to_vec(),
-            y: y.to_vec(),
-            m,
-        }
-    }
-
-    /// Value and first three derivatives at `s` (clamped into the knots' range).
-    pub fn eval(&self, s: f64) -> [f64; 4] {
-        let n = self.t.len();
-        let k = match self.t.partition_point(|&tk| tk <= s) {
-            0 => 0,
-            p if p >= n => n - 2,
-            p => p - 1,
-        };
-        let h = self.t[k + 1] - self.t[k];
-        let a = (self.t[k + 1] - s) / h;
-        let b = (s - self.t[k]) / h;
-        let (m0, m1, y0, y1) = (self.m[k], self.m[k + 1], self.y[k], self.y[k + 1]);
-        [
-            a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0,
-            (y1 - y0) / h - (3.0 * a * a - 1.0) / 6.0 * h * m0 + (3.0 * b * b - 1.0) / 6.0 * h * m1,
-            a * m0 + b * m1,
-            (m1 - m0) / h,
-        ]
-    }
 }
 
 /// The kink field of one membrane iterate (module doc).
@@ -372,7 +174,7 @@ impl KinkField {
     ) -> Result<(Self, Vec<[f64; 2]>), FluidError> {
         let n = points.len();
         let refuse = |what: &str| FluidError::InvalidSetting {
-            key: "coupling.kink_transfer",
+            key: "kink field (ChannelFlow::kink_transfer)",
             value: what.to_string(),
             expected: "a half ring from the axis to the axis, star-shaped about its centroid",
         };

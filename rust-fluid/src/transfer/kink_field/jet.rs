@@ -1,0 +1,124 @@
+//! A forward-mode jet of a function of (x, y) up to its third derivatives, and the polar
+//! coordinates as jets: what `ψ_J`'s bulk load `μ curl Δψ_J` needs (the kink field,
+//! `super`).
+
+/// A function of (x, y) with its derivatives up to the third (forward-mode jet).
+#[derive(Clone, Copy, Debug)]
+pub struct Jet {
+    pub v: f64,
+    pub d: [f64; 2],
+    pub h: [[f64; 2]; 2],
+    pub t: [[[f64; 2]; 2]; 2],
+}
+
+impl Jet {
+    pub fn constant(v: f64) -> Self {
+        Jet {
+            v,
+            d: [0.0; 2],
+            h: [[0.0; 2]; 2],
+            t: [[[0.0; 2]; 2]; 2],
+        }
+    }
+
+    /// The coordinate `x_k` at value `v`.
+    pub fn variable(v: f64, k: usize) -> Self {
+        let mut j = Jet::constant(v);
+        j.d[k] = 1.0;
+        j
+    }
+
+    /// `f ∘ self` from `f, f', f'', f'''` at `self.v`.
+    pub fn compose(&self, f: [f64; 4]) -> Self {
+        let a = self;
+        let mut out = Jet::constant(f[0]);
+        for i in 0..2 {
+            out.d[i] = f[1] * a.d[i];
+            for j in 0..2 {
+                out.h[i][j] = f[1] * a.h[i][j] + f[2] * a.d[i] * a.d[j];
+                for k in 0..2 {
+                    out.t[i][j][k] = f[1] * a.t[i][j][k]
+                        + f[2] * (a.h[i][j] * a.d[k] + a.h[i][k] * a.d[j] + a.h[j][k] * a.d[i])
+                        + f[3] * a.d[i] * a.d[j] * a.d[k];
+                }
+            }
+        }
+        out
+    }
+
+    pub fn mul(&self, b: &Jet) -> Self {
+        let a = self;
+        let mut out = Jet::constant(a.v * b.v);
+        for i in 0..2 {
+            out.d[i] = a.d[i] * b.v + a.v * b.d[i];
+            for j in 0..2 {
+                out.h[i][j] = a.h[i][j] * b.v + a.d[i] * b.d[j] + a.d[j] * b.d[i] + a.v * b.h[i][j];
+                for k in 0..2 {
+                    out.t[i][j][k] = a.t[i][j][k] * b.v
+                        + a.h[i][j] * b.d[k]
+                        + a.h[i][k] * b.d[j]
+                        + a.h[j][k] * b.d[i]
+                        + a.d[i] * b.h[j][k]
+                        + a.d[j] * b.h[i][k]
+                        + a.d[k] * b.h[i][j]
+                        + a.v * b.t[i][j][k];
+                }
+            }
+        }
+        out
+    }
+
+    /// `self + s·b`.
+    pub fn add_scaled(&self, s: f64, b: &Jet) -> Self {
+        let mut out = *self;
+        out.v += s * b.v;
+        for i in 0..2 {
+            out.d[i] += s * b.d[i];
+            for j in 0..2 {
+                out.h[i][j] += s * b.h[i][j];
+                for k in 0..2 {
+                    out.t[i][j][k] += s * b.t[i][j][k];
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `r` and `θ` about `(xc, 0)` as jets of `(x, y)`.
+pub(super) fn polar(x: f64, y: f64, xc: f64) -> (Jet, Jet) {
+    let (a, b) = (x - xc, y);
+    let q = a * a + b * b;
+    let r = q.sqrt();
+    let mut rj = Jet::constant(r);
+    rj.d = [a / r, b / r];
+    let r3 = r * q;
+    rj.h = [[b * b / r3, -a * b / r3], [-a * b / r3, a * a / r3]];
+    // ∂³r: from ∂_k of h_ij = (δ_ij − r̂_i r̂_j)/r.
+    let n = [a / r, b / r];
+    for i in 0..2 {
+        for j in 0..2 {
+            for k in 0..2 {
+                let dij = if i == j { 1.0 } else { 0.0 };
+                let dik = if i == k { 1.0 } else { 0.0 };
+                let djk = if j == k { 1.0 } else { 0.0 };
+                rj.t[i][j][k] =
+                    (3.0 * n[i] * n[j] * n[k] - dij * n[k] - dik * n[j] - djk * n[i]) / q;
+            }
+        }
+    }
+    let q2 = q * q;
+    let q3 = q2 * q;
+    let mut th = Jet::constant(b.atan2(a));
+    th.d = [-b / q, a / q];
+    th.h = [
+        [2.0 * a * b / q2, (b * b - a * a) / q2],
+        [(b * b - a * a) / q2, -2.0 * a * b / q2],
+    ];
+    let txxx = 2.0 * b * (b * b - 3.0 * a * a) / q3;
+    let txxy = 2.0 * a * (a * a - 3.0 * b * b) / q3;
+    let txyy = -txxx;
+    let tyyy = -txxy;
+    th.t = [[[txxx, txxy], [txxy, txyy]], [[txxy, txyy], [txyy, tyyy]]];
+    (rj, th)
+}
