@@ -1,5 +1,5 @@
 //! The kink of the tangential load taken into the transfer (docs/STUDIES.md §3, "The kink in
-//! the transfer").
+//! the transfer: a first prototype").
 //!
 //! Across the membrane a tangential line load `f_τ` kinks the velocity, `μ[∂u/∂n] = −f_τ τ`,
 //! and a regularised transfer (the adjoint pair of Eq. 11 and Eq. 18) smears the kink over
@@ -12,7 +12,8 @@
 //!
 //! in polar coordinates `(r, θ)` about the membrane's centroid on the axis, `r = R(θ)` the
 //! membrane (a cubic spline through the nodes, even about the axis), `χ` a C³ step from 0 at
-//! `ρ = 1/4` to 1 at `ρ = 3/4`, and `ψ_J = 0` outside (`ρ ≥ 1`). `u_J` and `∇ψ_J` vanish on
+//! `ρ = 1/4` to 1 at `ρ = 3/4` by default ([`KinkSettings`]), and `ψ_J = 0` outside
+//! (`ρ ≥ 1`). `u_J` and `∇ψ_J` vanish on
 //! the membrane; near it `u_J = −J e |∇e| τ`, so `μ(∂u_J/∂n)_in = f_τ τ` when
 //! `J = −f_τ / (μ |∇e|²)`, `|∇e|² = 1 + (R'/R)²` (a spline through the nodal values, odd about
 //! the axis). Then `−μΔu_J = −μ(Δu_J)_in + f_τ τ δ_Γ` and the smooth part solves the same
@@ -24,9 +25,9 @@
 //! ```
 //!
 //! with the same pressure (`u_J` has none) and the membrane velocity `U = S u_R` (`u_J = 0`
-//! there). The bulk load is bounded (of the order `μJ/a`, a the capsule's size), so the
-//! composite rule that integrates it, finer where the membrane cuts a cell, converges at
-//! second order in the sub-cell.
+//! there). The bulk load is bounded (of the order `μJ/a`, a the capsule's size) and jumps
+//! only at the membrane; [`load_vector`] integrates it on sub-cell triangles clipped at the
+//! membrane, so that the load is continuous in the nodes' positions.
 //!
 //! The tangential nodal loads can be smoothed along the membrane first
 //! ([`KinkSettings::smoothing`]); what the smoothing leaves stays a point force. With
