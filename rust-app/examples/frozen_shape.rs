@@ -13,12 +13,16 @@
 //!
 //! `cargo run --release -p capsule --example frozen_shape -- IB_CASE SHARP_CASE CSV...`
 //! (the two cases differ only in `coupling.kink_correction`, the sharp one "none").
+//! `--kink-field SMOOTHING,INNER,WIDTH[,LEVELS,DEPTH]` hands the tangential load to the Rust
+//! fluid's kink field instead (`capsule_fluid::transfer::kink_field::KinkSettings`; the IB
+//! case then without the local correction).
 
 use capsule::fluids::rust_fem::RustFem;
 use capsule::fluids::sharp::SharpStokes;
 use capsule::run::kink_correction;
 use capsule_case::case::Case;
 use capsule_coupling::fluid::FluidSolver;
+use capsule_fluid::transfer::kink_field::KinkSettings;
 use capsule_membrane::MembraneSet;
 use nalgebra::Vector2;
 
@@ -60,6 +64,31 @@ fn main() {
     // correction's part along τ).
     let nodes = args.iter().any(|a| a == "--nodes");
     args.retain(|a| a != "--nodes");
+    let kink = args.iter().position(|a| a == "--kink-field").map(|i| {
+        let spec = args.get(i + 1).cloned().unwrap_or_default();
+        args.drain(i..(i + 2).min(args.len()));
+        let v: Vec<f64> = spec
+            .split(',')
+            .map(|x| {
+                x.parse().unwrap_or_else(|_| {
+                    eprintln!("error: --kink-field {spec:?}: expected SMOOTHING,INNER,WIDTH[,LEVELS,DEPTH]");
+                    std::process::exit(2)
+                })
+            })
+            .collect();
+        if v.len() != 3 && v.len() != 5 {
+            eprintln!("error: --kink-field {spec:?}: expected 3 or 5 numbers");
+            std::process::exit(2);
+        }
+        KinkSettings {
+            smoothing: v[0],
+            inner: v[1],
+            width: v[2],
+            levels: v.get(3).map_or(1, |&l| l as usize),
+            depth: v.get(4).copied().unwrap_or(3.0),
+            ..KinkSettings::default()
+        }
+    });
     if args.len() < 3 {
         eprintln!("usage: frozen_shape IB_CASE SHARP_CASE CSV...");
         std::process::exit(2);
@@ -77,6 +106,7 @@ fn main() {
     );
     let mut sharp = or_exit(SharpStokes::new(&sharp_case), "the sharp case's fluid");
     or_exit(ib.initialise(), "initialising the Rust fluid");
+    ib.solver_mut().kink_transfer = kink;
     let (membrane, _) = MembraneSet::from_case(&ib_case);
     let correction = kink_correction(&ib_case, &membrane);
     let dt = ib_case.time.dt;

@@ -69,6 +69,11 @@ impl RustFem {
     pub fn solver(&self) -> &ChannelFlow {
         &self.flow
     }
+
+    /// The wrapped solver, to set its study options (`ChannelFlow::kink_transfer`).
+    pub fn solver_mut(&mut self) -> &mut ChannelFlow {
+        &mut self.flow
+    }
 }
 
 impl FluidSolver for RustFem {
