@@ -40,8 +40,10 @@
 //! analytic field's limit (`examples/interface_order.rs`, `tests/interface_order.rs`). Coupled
 //! runs are not right yet: the field carries every mode of `J` across the whole band, and the
 //! modes the mesh resolves poorly give negative mobilities and spurious inlet pressures
-//! (`examples/kink_mobility.rs`; docs/STUDIES.md §3, "The kink in the transfer: a first
-//! prototype"). Quasi-steady Stokes only: in unsteady Stokes `ρ∂u_J/∂t` is not small (the
+//! (`examples/kink_mobility.rs`); on a deformed frozen shape its ΔP is far from the sharp
+//! fluid's, the polar bands being thin where the membrane runs along the ray
+//! (`rust-app/examples/frozen_shape.rs --kink-field`; docs/STUDIES.md §3, "The kink in the
+//! transfer: a first prototype"). Quasi-steady Stokes only: in unsteady Stokes `ρ∂u_J/∂t` is not small (the
 //! capsule's Reynolds number is 0.35 on the paper case) and would have to enter the step's
 //! load.
 
