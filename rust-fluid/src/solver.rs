@@ -116,7 +116,7 @@ pub struct State {
 
 /// The load vector of the point forces, their located points, and the forces actually
 /// spread (the nodal forces, or their normal parts under the kink field).
-pub(crate) type PointLoad = (Vec<f64>, PointSet, Vec<[f64; 2]>);
+pub(crate) type PointLoad<'a> = (Vec<f64>, PointSet, std::borrow::Cow<'a, [[f64; 2]]>);
 
 /// The Rust FEM solver of the channel flow.
 pub struct ChannelFlow {
@@ -355,11 +355,11 @@ impl ChannelFlow {
     }
 
     /// The load vector of the fixed loads plus the point forces (SI in, scaled out).
-    pub(crate) fn point_load(
+    pub(crate) fn point_load<'a>(
         &self,
         points: &[[f64; 2]],
-        forces: &[[f64; 2]],
-    ) -> Result<PointLoad, FluidError> {
+        forces: &'a [[f64; 2]],
+    ) -> Result<PointLoad<'a>, FluidError> {
         if points.len() != forces.len() {
             return Err(FluidError::LengthMismatch(points.len(), forces.len()));
         }
@@ -384,9 +384,9 @@ impl ChannelFlow {
                 kink.subcells,
             );
             b.iter_mut().zip(&bulk).for_each(|(bk, v)| *bk += v);
-            normal
+            std::borrow::Cow::Owned(normal)
         } else {
-            forces.to_vec()
+            std::borrow::Cow::Borrowed(forces)
         };
         self.transfer
             .spread(self.dofs(), &set, points, &spread, scale, &mut b);

@@ -21,13 +21,6 @@ impl Jet {
         }
     }
 
-    /// The coordinate `x_k` at value `v`.
-    pub fn variable(v: f64, k: usize) -> Self {
-        let mut j = Jet::constant(v);
-        j.d[k] = 1.0;
-        j
-    }
-
     /// `f ∘ self` from `f, f', f'', f'''` at `self.v`.
     pub fn compose(&self, f: [f64; 4]) -> Self {
         let a = self;
