@@ -44,7 +44,7 @@ use capsule_case::case::{
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::points::PointSet;
-use capsule_fluid::transfer::kink_field::{step, KinkSettings};
+use capsule_fluid::transfer::kink_field::{step, KinkFrame, KinkSettings};
 use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use std::f64::consts::PI;
 
@@ -64,6 +64,9 @@ pub enum Load {
     /// The tangential nodal forces through the kink field the fluid builds from the nodes
     /// (`transfer::kink_field`, `KinkSettings::default()`: the same band as the correction's).
     TangentialKinkField,
+    /// The same through the kink field in the membrane's own frame (`KinkFrame::Normal`,
+    /// band half the radius, the modes decaying by the heat kernel, no smoothing).
+    TangentialKinkNormal,
 }
 
 /// The bulk load `μΔu_J = μ curl(Δψ_J)` (N/m³) of the kink correction at `(x, y)` (m).
@@ -172,6 +175,15 @@ pub fn load_velocity_on(
     if load == Load::TangentialKinkField {
         flow.kink_transfer = Some(KinkSettings::default());
     }
+    if load == Load::TangentialKinkNormal {
+        flow.kink_transfer = Some(KinkSettings {
+            frame: KinkFrame::Normal {
+                band: 0.5,
+                decay: true,
+            },
+            ..KinkSettings::default()
+        });
+    }
     let theta = |k: usize| PI * k as f64 / segments as f64;
     let ds = PI * RADIUS / segments as f64;
     let points: Vec<[f64; 2]> = (0..=segments)
@@ -187,7 +199,7 @@ pub fn load_velocity_on(
             };
             let (direction, density) = match load {
                 Load::Normal => ([th.cos(), th.sin()], (2.0 * th).cos()),
-                Load::Tangential | Load::TangentialKinkField => {
+                Load::Tangential | Load::TangentialKinkField | Load::TangentialKinkNormal => {
                     ([-th.sin(), th.cos()], (2.0 * th).sin())
                 }
                 Load::TangentialCorrected => ([0.0, 0.0], 0.0),
@@ -251,6 +263,11 @@ fn main() {
             stream,
             Load::TangentialKinkField,
             "stream function, tangential load, kink field from the nodes",
+        ),
+        (
+            stream,
+            Load::TangentialKinkNormal,
+            "stream function, tangential load, kink field in the membrane's frame",
         ),
         (basis, Load::Normal, "Q2 basis, normal load"),
         (basis, Load::Tangential, "Q2 basis, tangential load"),

@@ -367,7 +367,7 @@ impl ChannelFlow {
         let mut b = self.fixed_load.clone();
         let scale = 1.0 / self.settings.viscosity;
         let spread = if let (Some(kink), false) = (self.kink_transfer, points.is_empty()) {
-            let (field, normal) = crate::transfer::kink_field::KinkField::from_membrane(
+            let (field, normal) = crate::transfer::kink_field::build(
                 points,
                 forces,
                 self.settings.viscosity,
@@ -379,7 +379,7 @@ impl ChannelFlow {
             )?;
             let bulk = crate::transfer::kink_field::load_vector(
                 &self.assembler,
-                &field,
+                field.as_ref(),
                 self.scale,
                 kink.subcells,
             );

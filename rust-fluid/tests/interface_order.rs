@@ -78,3 +78,37 @@ fn the_kink_field_from_the_nodes_removes_the_tangential_first_order() {
         "kink field against the analytic one on ny = 36: {gap:.2e}"
     );
 }
+
+/// The kink field in the membrane's own frame (`KinkFrame::Normal`: the signed distance to
+/// the nodes' spline, a smooth label along it, the heat-kernel profile under the envelope
+/// `(1 − s²)⁴`, a depth that follows the curvature and the axis) removes the tangential first
+/// order on the circle: order above 2.5 on ny = 18, 36, 72 (3.30 measured; 1.72 on the
+/// coarser 9, 18, 36, where the band is 2 cells deep) where the point forces give 1.02, and
+/// within 1e-2 of the analytic field on ny = 36 (5.3e-3 measured, mostly the field's own
+/// error there; the point forces are 2.9e-2 off). A wrong sign, label or envelope
+/// derivative would leave the first order or converge elsewhere.
+#[test]
+fn the_kink_field_in_the_membranes_frame_removes_the_tangential_first_order() {
+    let stream = (Sampling::StreamFunction, Spreading::Adjoint);
+    let levels: Vec<Vec<[f64; 2]>> = (1..4)
+        .map(|l| load_velocity(stream.0, stream.1, Load::TangentialKinkNormal, l))
+        .collect();
+    let field = (difference(&levels[1], &levels[0]) / difference(&levels[2], &levels[1])).log2();
+    let analytic = load_velocity(stream.0, stream.1, Load::TangentialCorrected, 2);
+    let scale = analytic
+        .iter()
+        .map(|u| u[0].hypot(u[1]))
+        .fold(0.0, f64::max);
+    let gap = difference(&levels[1], &analytic) / scale;
+    println!(
+        "order: kink field in the membrane's frame {field:.3}; gap to the analytic field {gap:.2e}"
+    );
+    assert!(
+        field > 2.5,
+        "kink field (membrane's frame): order {field:.3}, 3 expected"
+    );
+    assert!(
+        gap < 1e-2,
+        "kink field (membrane's frame) against the analytic one on ny = 36: {gap:.2e}"
+    );
+}

@@ -43,14 +43,22 @@
 //! (`examples/kink_mobility.rs`); on a deformed frozen shape its ΔP is far from the sharp
 //! fluid's, the polar bands being thin where the membrane runs along the ray
 //! (`rust-app/examples/frozen_shape.rs --kink-field`; docs/STUDIES.md §3, "The kink in the
-//! transfer: a first prototype"). Quasi-steady Stokes only: in unsteady Stokes `ρ∂u_J/∂t` is not small (the
+//! transfer: a first prototype"). [`KinkFrame::Normal`] builds the field in the membrane's
+//! own frame instead (`normal`'s module doc; docs/STUDIES.md §3, "The kink in the transfer:
+//! the membrane's frame"): right on the throat's frozen shapes, not yet on coupled runs.
+//! Quasi-steady Stokes only: in unsteady Stokes `ρ∂u_J/∂t` is not small (the
 //! capsule's Reynolds number is 0.35 on the paper case) and would have to enter the step's
 //! load.
 
+mod frame;
 mod jet;
+mod normal;
+mod smooth;
 mod spline;
 
+pub use frame::Frame;
 pub use jet::Jet;
+pub use normal::NormalField;
 pub use spline::{End, Spline};
 
 use crate::assembly::Assembler;
@@ -147,6 +155,104 @@ pub struct KinkSettings {
     pub levels: usize,
     /// A level's band depth in units of its Gaussian's width (levels after the first).
     pub depth: f64,
+    /// The coordinates the field is built in.
+    pub frame: KinkFrame,
+}
+
+/// The coordinates of the kink field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum KinkFrame {
+    /// Polar about the centroid, the band `inner … inner + width` in `ρ = r/R(θ)`, the
+    /// `levels` (this module's doc).
+    Polar,
+    /// The membrane's own frame (`normal`'s module doc): the band's depth `band` times the
+    /// equivalent radius, the modes decaying by a heat kernel if `decay`; `smoothing` as in
+    /// the polar frame (its largest cell width along the membrane), `inner`, `width`,
+    /// `levels` and `depth` unused.
+    Normal { band: f64, decay: bool },
+}
+
+/// What [`load_vector`] needs of a kink field.
+pub trait KinkLoad {
+    /// The viscosity (Pa s) the field was built with.
+    fn viscosity(&self) -> f64;
+    /// A centre on the axis and a radius (m) that bound the membrane.
+    fn bounds(&self) -> (f64, f64);
+    /// A level function of the membrane, positive inside (its linear interpolant on a
+    /// sub-cell triangle is the membrane there).
+    fn inside(&self, x: f64, y: f64) -> f64;
+    /// Where `inside` reaches this value, the field is zero (the band's core).
+    fn core(&self) -> f64;
+    /// The bulk load's formula continued across the membrane (N/m³).
+    fn bulk_load_continued(&self, x: f64, y: f64) -> [f64; 2];
+}
+
+impl KinkLoad for KinkField {
+    fn viscosity(&self) -> f64 {
+        self.viscosity
+    }
+    fn bounds(&self) -> (f64, f64) {
+        (self.xc, self.r_max)
+    }
+    fn inside(&self, x: f64, y: f64) -> f64 {
+        1.0 - self.relative_radius(x, y)
+    }
+    fn core(&self) -> f64 {
+        1.0 - self.inner
+    }
+    fn bulk_load_continued(&self, x: f64, y: f64) -> [f64; 2] {
+        KinkField::bulk_load_continued(self, x, y)
+    }
+}
+
+impl KinkLoad for NormalField {
+    fn viscosity(&self) -> f64 {
+        self.viscosity_of()
+    }
+    fn bounds(&self) -> (f64, f64) {
+        (self.centre, self.radius)
+    }
+    fn inside(&self, x: f64, y: f64) -> f64 {
+        self.foot(x, y).map_or(-1.0, |f| -f.1)
+    }
+    fn core(&self) -> f64 {
+        self.depth
+    }
+    fn bulk_load_continued(&self, x: f64, y: f64) -> [f64; 2] {
+        NormalField::bulk_load_continued(self, x, y)
+    }
+}
+
+/// A kink field and the nodal forces it leaves to be spread as point forces.
+pub type Split = (Box<dyn KinkLoad>, Vec<[f64; 2]>);
+
+/// The kink field of `settings.frame` from the half ring's nodes and nodal forces, and the
+/// nodal forces it leaves to be spread as point forces (`width(x)` the cell width (m) at `x`).
+pub fn build(
+    points: &[[f64; 2]],
+    forces: &[[f64; 2]],
+    viscosity: f64,
+    settings: KinkSettings,
+    width: &dyn Fn(f64) -> f64,
+) -> Result<Split, FluidError> {
+    match settings.frame {
+        KinkFrame::Polar => {
+            let (f, normal) = KinkField::from_membrane(points, forces, viscosity, settings, width)?;
+            Ok((Box::new(f), normal))
+        }
+        KinkFrame::Normal { band, decay } => {
+            let widest = points.iter().map(|p| width(p[0])).fold(0.0, f64::max);
+            let (f, normal) = NormalField::from_membrane(
+                points,
+                forces,
+                viscosity,
+                settings.smoothing * widest,
+                band,
+                decay,
+            )?;
+            Ok((Box::new(f), normal))
+        }
+    }
 }
 
 impl Default for KinkSettings {
@@ -160,6 +266,7 @@ impl Default for KinkSettings {
             subcells: 4,
             levels: 1,
             depth: 3.0,
+            frame: KinkFrame::Polar,
         }
     }
 }
@@ -405,15 +512,19 @@ fn clip_positive(p: [[f64; 2]; 3], phi: [f64; 3]) -> Vec<[[f64; 2]; 3]> {
 
 /// `∫ μ(Δu_J)_in · v dx` over the cells the band touches, in the solver's units (the
 /// physical load over μ). Each cell is cut into `n × n` sub-squares and each of those into two
-/// triangles; on a triangle the membrane is the zero line of the linear interpolant of
+/// triangles (also the cells the membrane does not cut: the load varies within a cell there,
+/// and a cell's own 4×4 Gauss rule moved ΔP of a frozen shape by up to 7e-4); on a triangle the membrane is the zero line of the linear interpolant of
 /// `1 − ρ`, the inside part is integrated by the degree-4 rule with the field's formula
 /// continued across the membrane. The rule is continuous in the membrane's position (no
 /// point switches in or out), which the coupling's quasi-Newton iteration needs. `ell` the
 /// solver's length scale (its geometry is in units of `ell`).
-pub fn load_vector(assembler: &Assembler, field: &KinkField, ell: f64, n: usize) -> Vec<f64> {
+pub fn load_vector(assembler: &Assembler, field: &dyn KinkLoad, ell: f64, n: usize) -> Vec<f64> {
     let mut b = vec![0.0; assembler.dofs.len()];
     let geometry = &assembler.geometry;
-    let reach = 1.05 * field.r_max;
+    let (xc, r_max) = field.bounds();
+    let reach = 1.05 * r_max;
+    let viscosity = field.viscosity();
+    let core = field.core();
     let step = 1.0 / n as f64;
     let mut phi = vec![0.0; (n + 1) * (n + 1)];
     for c in 0..assembler.cells() {
@@ -423,20 +534,34 @@ pub fn load_vector(assembler: &Assembler, field: &KinkField, ell: f64, n: usize)
             .max((corners[1][0] - corners[3][0]).hypot(corners[1][1] - corners[3][1]));
         let near = corners
             .iter()
-            .any(|p| (p[0] - field.xc).hypot(p[1]) < reach + diameter);
+            .any(|p| (p[0] - xc).hypot(p[1]) < reach + diameter);
         if !near {
             continue;
         }
         for i in 0..=n {
             for j in 0..=n {
                 let x = geometry.map(c, i as f64 * step, j as f64 * step);
-                phi[i * (n + 1) + j] = 1.0 - field.relative_radius(x[0] * ell, x[1] * ell);
+                phi[i * (n + 1) + j] = field.inside(x[0] * ell, x[1] * ell);
             }
         }
-        if phi.iter().all(|&v| v <= 0.0) || phi.iter().all(|&v| v >= 1.0 - field.inner) {
+        if phi.iter().all(|&v| v <= 0.0) || phi.iter().all(|&v| v >= core) {
             continue; // outside the membrane, or inside the band's core
         }
         let nodes = assembler.dofs.cell_velocity_nodes(c);
+        let mut add = |xi: f64, eta: f64, w: f64| {
+            let m = geometry.eval(c, xi, eta);
+            let f = field.bulk_load_continued(m.x[0] * ell, m.x[1] * ell);
+            if f == [0.0; 2] {
+                return;
+            }
+            let weight = w * m.det * ell * ell / viscosity;
+            let (basis, _) = crate::space::basis::q2(xi, eta);
+            for a in 0..9 {
+                for d in 0..2 {
+                    b[assembler.dofs.velocity_dof(nodes[a], d)] += weight * basis[a] * f[d];
+                }
+            }
+        };
         for i in 0..n {
             for j in 0..n {
                 let v = |a: usize, e: usize| {
@@ -457,19 +582,7 @@ pub fn load_vector(assembler: &Assembler, field: &KinkField, ell: f64, n: usize)
                         for (l, w) in crate::quadrature::TRIANGLE_RULE {
                             let xi = l[0] * t[0][0] + l[1] * t[1][0] + l[2] * t[2][0];
                             let eta = l[0] * t[0][1] + l[1] * t[1][1] + l[2] * t[2][1];
-                            let m = geometry.eval(c, xi, eta);
-                            let f = field.bulk_load_continued(m.x[0] * ell, m.x[1] * ell);
-                            if f == [0.0; 2] {
-                                continue;
-                            }
-                            let weight = w * area * m.det * ell * ell / field.viscosity;
-                            let (basis, _) = crate::space::basis::q2(xi, eta);
-                            for a in 0..9 {
-                                for d in 0..2 {
-                                    b[assembler.dofs.velocity_dof(nodes[a], d)] +=
-                                        weight * basis[a] * f[d];
-                                }
-                            }
+                            add(xi, eta, w * area);
                         }
                     }
                 }
@@ -481,3 +594,6 @@ pub fn load_vector(assembler: &Assembler, field: &KinkField, ell: f64, n: usize)
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod normal_tests;

@@ -78,6 +78,79 @@ impl Jet {
     }
 }
 
+impl Jet {
+    /// The identity jet of the variable `axis` (0: x, 1: y) at the value `v`.
+    pub fn variable(v: f64, axis: usize) -> Self {
+        let mut out = Jet::constant(v);
+        out.d[axis] = 1.0;
+        out
+    }
+
+    /// `s·self`.
+    pub fn scale(&self, s: f64) -> Self {
+        Jet::constant(0.0).add_scaled(s, self)
+    }
+
+    /// `1/self`.
+    pub fn recip(&self) -> Self {
+        let v = self.v;
+        self.compose([1.0 / v, -1.0 / (v * v), 2.0 / v.powi(3), -6.0 / v.powi(4)])
+    }
+
+    /// `√self`.
+    pub fn sqrt(&self) -> Self {
+        let r = self.v.sqrt();
+        self.compose([
+            r,
+            0.5 / r,
+            -0.25 / (r * self.v),
+            0.375 / (r * self.v * self.v),
+        ])
+    }
+
+    /// `G(a, b)` as a jet of (x, y), where `self` is the jet of `G` in its own two variables
+    /// `(a, b)` at `(a.v, b.v)`: the chain rule to the third derivatives.
+    pub fn chain(&self, a: &Jet, b: &Jet) -> Self {
+        let g = self;
+        let inner = [a, b];
+        let mut out = Jet::constant(g.v);
+        for i in 0..2 {
+            for p in 0..2 {
+                out.d[i] += g.d[p] * inner[p].d[i];
+            }
+            for j in 0..2 {
+                let mut s = 0.0;
+                for p in 0..2 {
+                    s += g.d[p] * inner[p].h[i][j];
+                    for q in 0..2 {
+                        s += g.h[p][q] * inner[p].d[i] * inner[q].d[j];
+                    }
+                }
+                out.h[i][j] = s;
+                for k in 0..2 {
+                    let mut s = 0.0;
+                    for p in 0..2 {
+                        let ap = inner[p];
+                        s += g.d[p] * ap.t[i][j][k];
+                        for q in 0..2 {
+                            let aq = inner[q];
+                            s += g.h[p][q]
+                                * (ap.h[i][j] * aq.d[k]
+                                    + ap.h[i][k] * aq.d[j]
+                                    + ap.d[i] * aq.h[j][k]);
+                            for r in 0..2 {
+                                s += g.t[p][q][r] * ap.d[i] * aq.d[j] * inner[r].d[k];
+                            }
+                        }
+                    }
+                    out.t[i][j][k] = s;
+                }
+            }
+        }
+        out
+    }
+}
+
 /// `r` and `θ` about `(xc, 0)` as jets of `(x, y)`.
 pub(super) fn polar(x: f64, y: f64, xc: f64) -> (Jet, Jet) {
     let (a, b) = (x - xc, y);

@@ -3,12 +3,12 @@
 use super::*;
 use std::f64::consts::PI;
 
-const MU: f64 = 1e-3;
+pub(super) const MU: f64 = 1e-3;
 const XC: f64 = 0.75e-3;
 
 /// An ellipse-like half ring `r = a(1 + 0.15 cos 2θ)` about (XC, 0) under the tangential
 /// load `f_τ = A sin 2θ (1 + 0.3 cos θ)` plus a normal one, as nodal forces.
-fn ring(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+pub(super) fn ring(n: usize) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
     let a = 0.2e-3;
     let radius = |t: f64| a * (1.0 + 0.15 * (2.0 * t).cos());
     let points: Vec<[f64; 2]> = (0..=n)
