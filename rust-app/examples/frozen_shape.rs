@@ -13,8 +13,9 @@
 //!
 //! `cargo run --release -p capsule --example frozen_shape -- IB_CASE SHARP_CASE CSV...`
 //! (the two cases differ only in `coupling.kink_correction`, the sharp one "none").
-//! `--kink-field SMOOTHING,INNER,WIDTH[,LEVELS,DEPTH]` hands the tangential load to the Rust
-//! fluid's kink field instead (`capsule_fluid::transfer::kink_field::KinkSettings`; the IB
+//! `--kink-field SMOOTHING,INNER,WIDTH[,LEVELS,DEPTH]` (the polar frame) or
+//! `--kink-field normal:SMOOTHING,BAND[,DECAY]` (the membrane's frame; DECAY 0 turns the
+//! heat-kernel decay off) hands the tangential load to the Rust fluid's kink field instead (`capsule_fluid::transfer::kink_field::KinkSettings`; the IB
 //! case then without the local correction).
 
 use capsule::fluids::rust_fem::RustFem;
@@ -22,7 +23,7 @@ use capsule::fluids::sharp::SharpStokes;
 use capsule::run::kink_correction;
 use capsule_case::case::Case;
 use capsule_coupling::fluid::FluidSolver;
-use capsule_fluid::transfer::kink_field::KinkSettings;
+use capsule_fluid::transfer::kink_field::{KinkFrame, KinkSettings};
 use capsule_membrane::MembraneSet;
 use nalgebra::Vector2;
 
@@ -67,15 +68,33 @@ fn main() {
     let kink = args.iter().position(|a| a == "--kink-field").map(|i| {
         let spec = args.get(i + 1).cloned().unwrap_or_default();
         args.drain(i..(i + 2).min(args.len()));
-        let v: Vec<f64> = spec
+        let (normal, numbers) = match spec.strip_prefix("normal:") {
+            Some(rest) => (true, rest.to_string()),
+            None => (false, spec.clone()),
+        };
+        let v: Vec<f64> = numbers
             .split(',')
             .map(|x| {
                 x.parse().unwrap_or_else(|_| {
-                    eprintln!("error: --kink-field {spec:?}: expected SMOOTHING,INNER,WIDTH[,LEVELS,DEPTH]");
+                    eprintln!("error: --kink-field {spec:?}: expected SMOOTHING,INNER,WIDTH[,LEVELS,DEPTH] or normal:SMOOTHING,BAND[,DECAY]");
                     std::process::exit(2)
                 })
             })
             .collect();
+        if normal {
+            if v.len() != 2 && v.len() != 3 {
+                eprintln!("error: --kink-field {spec:?}: expected normal:SMOOTHING,BAND[,DECAY]");
+                std::process::exit(2);
+            }
+            return KinkSettings {
+                smoothing: v[0],
+                frame: KinkFrame::Normal {
+                    band: v[1],
+                    decay: v.get(2).is_none_or(|&d| d != 0.0),
+                },
+                ..KinkSettings::default()
+            };
+        }
         if v.len() != 3 && v.len() != 5 {
             eprintln!("error: --kink-field {spec:?}: expected 3 or 5 numbers");
             std::process::exit(2);

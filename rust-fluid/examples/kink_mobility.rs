@@ -13,7 +13,8 @@
 //!
 //! `cargo run --release -p capsule-fluid --example kink_mobility -- [ny] [segments]
 //! [smoothing] [inner] [width] [levels] [depth]` (defaults 9, 80, 0, 0.25, 0.5, 1, 3:
-//! `KinkSettings`).
+//! `KinkSettings`), or `-- ny segments normal:SMOOTHING,BAND[,DECAY]` for the kink field in
+//! the membrane's frame (`KinkFrame::Normal`).
 
 use capsule_case::case::{
     Inertia, MeshSpec, Sampling, Spreading, StreamSpline, TimeScheme, ViscousForm,
@@ -21,7 +22,7 @@ use capsule_case::case::{
 use capsule_case::mesh::QuadMesh;
 use capsule_case::Channel;
 use capsule_fluid::points::PointSet;
-use capsule_fluid::transfer::kink_field::KinkSettings;
+use capsule_fluid::transfer::kink_field::{KinkFrame, KinkSettings};
 use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use std::f64::consts::PI;
 
@@ -37,14 +38,29 @@ fn arg<T: std::str::FromStr>(k: usize, default: T) -> T {
 
 fn main() {
     let (ny, segs): (usize, usize) = (arg(1, 9), arg(2, 80));
-    let kink = KinkSettings {
+    let normal = std::env::args().nth(3).and_then(|a| {
+        let v: Vec<f64> = a
+            .strip_prefix("normal:")?
+            .split(',')
+            .map(|x| x.parse().expect("normal:SMOOTHING,BAND[,DECAY]"))
+            .collect();
+        Some(KinkSettings {
+            smoothing: v[0],
+            frame: KinkFrame::Normal {
+                band: v[1],
+                decay: v.get(2).is_none_or(|&d| d != 0.0),
+            },
+            ..KinkSettings::default()
+        })
+    });
+    let kink = normal.unwrap_or_else(|| KinkSettings {
         smoothing: arg(3, 0.0),
         inner: arg(4, 0.25),
         width: arg(5, 0.5),
         levels: arg(6, 1),
         depth: arg(7, 3.0),
         ..KinkSettings::default()
-    };
+    });
     let (radius, x0, mu, mean) = (0.3185e-3, 0.75e-3, 1e-3, 1e-3);
     let channel = Channel::cosine(0.5e-3, 0.215e-3, 4.5e-3, 1);
     let mesh = QuadMesh::channel(&channel, &MeshSpec { nx: 9 * ny, ny });
