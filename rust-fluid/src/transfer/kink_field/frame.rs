@@ -75,28 +75,14 @@ impl Frame {
         ([x[0], -x[1], x[2], -x[3]], [-y[0], y[1], -y[2], y[3]])
     }
 
-    /// The curve's signed curvature `κ` (positive where it bends towards the inside) at `t`.
-    pub fn curvature(&self, t: f64) -> f64 {
-        let (x, y) = self.eval(t);
-        self.orient * (x[1] * y[2] - y[1] * x[2]) / x[1].hypot(y[1]).powi(3)
-    }
-
     /// The foot point's parameter `t` and the signed distance `d` (m, positive outside) of
-    /// `(px, py)`, by Newton's method from the nearest node among `candidates` (all the nodes
-    /// if empty). `None` if Newton's method does not settle.
-    pub fn project(&self, px: f64, py: f64, candidates: &[usize]) -> Option<(f64, f64)> {
-        let all: Vec<usize>;
-        let list = if candidates.is_empty() {
-            all = (0..self.nodes.len()).collect();
-            &all
-        } else {
-            candidates
-        };
-        let nearest = *list.iter().min_by(|&&a, &&b| {
-            let da = (self.nodes[a][0] - px).powi(2) + (self.nodes[a][1] - py).powi(2);
-            let db = (self.nodes[b][0] - px).powi(2) + (self.nodes[b][1] - py).powi(2);
-            da.total_cmp(&db)
-        })?;
+    /// `(px, py)`, by Newton's method from the nearest node. `None` if Newton's method does not
+    /// settle.
+    pub fn project(&self, px: f64, py: f64) -> Option<(f64, f64)> {
+        let distance2 =
+            |k: usize| (self.nodes[k][0] - px).powi(2) + (self.nodes[k][1] - py).powi(2);
+        let nearest =
+            (0..self.nodes.len()).min_by(|&a, &b| distance2(a).total_cmp(&distance2(b)))?;
         let k = nearest;
         let (lo, hi) = (
             if k == 0 {

@@ -321,7 +321,7 @@ impl NormalField {
     /// The foot point's parameter and the signed distance (m, positive outside) of `(x, y)`,
     /// or `None` far from the membrane.
     pub fn foot(&self, x: f64, y: f64) -> Option<(f64, f64)> {
-        self.frame.project(x, y.max(0.0), &[])
+        self.frame.project(x, y.max(0.0))
     }
 
     /// `ψ_J` continued across the membrane (zero below the depth `δ`), from the foot point.

@@ -79,7 +79,7 @@ fn the_projection_finds_the_foot_point_and_its_jets_match_finite_differences() {
         (0.74e-3, 0.151e-3),
         (0.93e-3, 0.01e-3),
     ] {
-        let (t, d) = frame.project(x, y, &[]).expect("a foot point");
+        let (t, d) = frame.project(x, y).expect("a foot point");
         let (cx, cy) = frame.eval(t);
         // The foot point: the offset is along the normal, of length |d|.
         let (ex, ey) = (x - cx[0], y - cy[0]);
@@ -89,11 +89,11 @@ fn the_projection_finds_the_foot_point_and_its_jets_match_finite_differences() {
         assert!(d < 0.0, "({x}, {y}) is inside");
         let (tj, dj) = frame.project_jet(x, y, t);
         let t_at = |x: f64, y: f64| {
-            let (t, _) = frame.project(x, y, &[]).unwrap();
+            let (t, _) = frame.project(x, y).unwrap();
             frame.project_jet(x, y, t).0
         };
         let d_at = |x: f64, y: f64| {
-            let (t, _) = frame.project(x, y, &[]).unwrap();
+            let (t, _) = frame.project(x, y).unwrap();
             frame.project_jet(x, y, t).1
         };
         check_jet("t", tj, &t_at, x, y, 1e-9, 1e-5);
