@@ -35,8 +35,10 @@
 //! **Status: a study option** (`KinkFrame::Normal`). On the circle it removes the
 //! tangential first order (`examples/interface_order.rs`); on frozen shapes of the throat its
 //! tangential velocity error falls at order 1.6–1.8 from 162×18 to 324×36, 14–19 times below
-//! the point forces' there; coupled, the peak on 162×18 still moves by 0.2 % with the envelope, and a run costs
-//! 25 times one with the local correction (docs/STUDIES.md §3).
+//! the point forces' there. Coupled (scene A, against the sharp limit) the peak's error is
+//! −0.193 / −0.068 / −0.024 % on 81×9 / 162×18 / 243×27, but the envelope and the depth
+//! still move it by 0.24 % on 162×18 and 0.05 % on 243×27, and a run costs 25–40 times one
+//! with the local correction (docs/STUDIES.md §3).
 
 use super::frame::{foot_jet, foot_parameter, Frame};
 use super::jet::Jet;
