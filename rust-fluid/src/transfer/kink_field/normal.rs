@@ -89,18 +89,21 @@ impl NormalField {
         let frame = Frame::new(points);
         let total = frame.length;
         let knots = frame.knots.clone();
-        let tangent = |k: usize| {
-            let (x, y) = frame.eval(knots[k]);
-            let s = x[1].hypot(y[1]);
-            [x[1] / s, y[1] / s]
-        };
+        let tangents: Vec<[f64; 2]> = knots
+            .iter()
+            .map(|&t| {
+                let (x, y) = frame.eval(t);
+                let s = x[1].hypot(y[1]);
+                [x[1] / s, y[1] / s]
+            })
+            .collect();
         // J_i ds_i at the inner nodes (the ends' tangential loads vanish by symmetry).
         let carried_weight: Vec<f64> = (0..n)
             .map(|k| {
                 if k == 0 || k == n - 1 {
                     return 0.0;
                 }
-                let tau = tangent(k);
+                let tau = tangents[k];
                 let g = forces[k][0] * tau[0] + forces[k][1] * tau[1];
                 -frame.orient * g / viscosity
             })
@@ -159,26 +162,28 @@ impl NormalField {
         // cosine series of it in the label.
         let inverse_depth = {
             let full = (band * equivalent).min(axis_length / 3.0);
-            let curv: Vec<f64> = (0..n)
+            // Per node: the convex curvature and the distance to the axis along the inward
+            // normal, y/|n_y| (where the mirror image's band begins).
+            let (curv, axis): (Vec<f64>, Vec<f64>) = (0..n)
                 .map(|i| {
                     let (x, y) = smooth.eval(labels[i]);
-                    frame.orient * (x[1] * y[2] - y[1] * x[2]) / x[1].hypot(y[1]).powi(3)
+                    let speed = x[1].hypot(y[1]);
+                    let ny = (x[1] / speed).abs();
+                    (
+                        frame.orient * (x[1] * y[2] - y[1] * x[2]) / speed.powi(3),
+                        if ny > 1e-3 {
+                            points[i][1] / ny
+                        } else {
+                            f64::INFINITY
+                        },
+                    )
                 })
-                .collect();
+                .unzip();
             let inv: Vec<f64> = (0..n)
                 .map(|i| {
                     let near = (0..n).filter(|&j| (knots[j] - knots[i]).abs() <= full);
                     let k = near.map(|j| curv[j]).fold(0.0f64, f64::max);
-                    // The band must not reach the axis, where the mirror image's begins:
-                    // along the inward normal the axis is y/|n_y| away.
-                    let (x, y) = smooth.eval(labels[i]);
-                    let ny = (x[1] / x[1].hypot(y[1])).abs();
-                    let axis = if ny > 1e-3 {
-                        points[i][1] / ny
-                    } else {
-                        f64::INFINITY
-                    };
-                    (k / 0.7).max(1.0 / full).max(1.0 / (0.45 * axis))
+                    (k / 0.7).max(1.0 / full).max(1.0 / (0.45 * axis[i]))
                 })
                 .collect();
             let modes = 8usize;
@@ -207,7 +212,6 @@ impl NormalField {
                         .sum::<f64>()
                 })
                 .fold(f64::INFINITY, f64::min);
-        let tangents: Vec<[f64; 2]> = (0..n).map(tangent).collect();
         let centre = 0.5 * (points[0][0] + points[n - 1][0]);
         let radius = points
             .iter()
