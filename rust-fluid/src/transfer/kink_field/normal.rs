@@ -37,8 +37,8 @@
 //! tangential velocity error falls at order 1.6–1.8 from 162×18 to 324×36, 14–19 times below
 //! the point forces' there. Coupled (scene A, against the sharp limit) the peak's error is
 //! −0.193 / −0.068 / −0.024 % on 81×9 / 162×18 / 243×27, but the envelope and the depth
-//! still move it by 0.24 % on 162×18 and 0.05 % on 243×27, and a run costs 25–40 times one
-//! with the local correction (docs/STUDIES.md §3).
+//! still move it by 0.24 % on 162×18 and 0.05 % on 243×27, and a 162×18 run took 250–400 s
+//! (docs/STUDIES.md §3).
 
 use super::frame::{foot_jet, foot_parameter, Frame};
 use super::jet::Jet;
