@@ -25,6 +25,125 @@ pub struct Frame {
     /// left), −1 if clockwise: the outward normal is `orient·(τ_y, −τ_x)`.
     pub orient: f64,
     nodes: Vec<[f64; 2]>,
+    grid: NodeGrid,
+}
+
+/// The nodes binned on a square grid of the longest chord's width, for the nearest node of a
+/// point near the membrane without looking at every node.
+#[derive(Clone, Debug)]
+struct NodeGrid {
+    origin: [f64; 2],
+    width: f64,
+    shape: [usize; 2],
+    /// The nodes of bin `(i, j)`: `order[start[i·shape[1] + j] .. start[…+1]]`.
+    start: Vec<usize>,
+    order: Vec<usize>,
+}
+
+impl NodeGrid {
+    fn new(nodes: &[[f64; 2]]) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let mut width = 0.0f64;
+        for (k, p) in nodes.iter().enumerate() {
+            for a in 0..2 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+            if k > 0 {
+                width = width.max((p[0] - nodes[k - 1][0]).hypot(p[1] - nodes[k - 1][1]));
+            }
+        }
+        // At most about 4n bins, however unequal the chords.
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let width = width
+            .max(extent / (2.0 * (nodes.len() as f64).sqrt()))
+            .max(1e-300);
+        let shape = [0, 1].map(|a| ((hi[a] - lo[a]) / width) as usize + 1);
+        let bin = |p: &[f64; 2]| {
+            let i = (((p[0] - lo[0]) / width) as usize).min(shape[0] - 1);
+            let j = (((p[1] - lo[1]) / width) as usize).min(shape[1] - 1);
+            i * shape[1] + j
+        };
+        let mut start = vec![0usize; shape[0] * shape[1] + 1];
+        for p in nodes {
+            start[bin(p) + 1] += 1;
+        }
+        for b in 0..shape[0] * shape[1] {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0usize; nodes.len()];
+        for (k, p) in nodes.iter().enumerate() {
+            let b = bin(p);
+            order[fill[b]] = k;
+            fill[b] += 1;
+        }
+        NodeGrid {
+            origin: lo,
+            width,
+            shape,
+            start,
+            order,
+        }
+    }
+
+    /// The node nearest to `(px, py)` (the lowest index among equals, as a scan of all nodes
+    /// gives): the bins in rings of growing Chebyshev distance around the point's bin, until
+    /// the next ring cannot hold a nearer node.
+    fn nearest(&self, nodes: &[[f64; 2]], px: f64, py: f64) -> Option<usize> {
+        let ci = ((px - self.origin[0]) / self.width).floor();
+        let cj = ((py - self.origin[1]) / self.width).floor();
+        let span = self.shape[0].max(self.shape[1]) as f64;
+        if !(ci.abs() < 4.0 * span + 4.0 && cj.abs() < 4.0 * span + 4.0) {
+            // Far away (or not a number): a scan of all nodes.
+            return (0..nodes.len()).min_by(|&a, &b| {
+                let da = (nodes[a][0] - px).powi(2) + (nodes[a][1] - py).powi(2);
+                let db = (nodes[b][0] - px).powi(2) + (nodes[b][1] - py).powi(2);
+                da.total_cmp(&db)
+            });
+        }
+        let (ci, cj) = (ci as i64, cj as i64);
+        let rings = span as i64 + ci.abs().max(cj.abs()) + 1;
+        let mut best: Option<(f64, usize)> = None;
+        for r in 0..=rings {
+            for i in (ci - r).max(0)..=(ci + r).min(self.shape[0] as i64 - 1) {
+                let mut visit = |j: i64| {
+                    if j < 0 || j >= self.shape[1] as i64 {
+                        return;
+                    }
+                    let b = i as usize * self.shape[1] + j as usize;
+                    for &k in &self.order[self.start[b]..self.start[b + 1]] {
+                        let d = (nodes[k][0] - px).powi(2) + (nodes[k][1] - py).powi(2);
+                        let nearer = match best {
+                            None => true,
+                            Some((e, l)) => d < e || (d == e && k < l),
+                        };
+                        if nearer {
+                            best = Some((d, k));
+                        }
+                    }
+                };
+                if i == ci - r || i == ci + r {
+                    for j in cj - r..=cj + r {
+                        visit(j);
+                    }
+                } else {
+                    visit(cj - r);
+                    if r > 0 {
+                        visit(cj + r);
+                    }
+                }
+            }
+            // Every bin of ring r + 1 or beyond is at least r widths away.
+            if let Some((d, _)) = best {
+                let reach = r as f64 * self.width;
+                if d < reach * reach {
+                    break;
+                }
+            }
+        }
+        best.map(|(_, k)| k)
+    }
 }
 
 impl Frame {
@@ -54,6 +173,7 @@ impl Frame {
             knots,
             orient: area.signum(),
             nodes: points.to_vec(),
+            grid: NodeGrid::new(points),
         }
     }
 
@@ -67,7 +187,9 @@ impl Frame {
         } else {
             (t, false)
         };
-        let (x, y) = (self.x.eval(s), self.y.eval(s));
+        // x and y share their knots: one search for both.
+        let k = self.x.interval(s);
+        let (x, y) = (self.x.eval_in(k, s), self.y.eval_in(k, s));
         if !mirrored {
             return (x, y);
         }
@@ -79,11 +201,7 @@ impl Frame {
     /// `(px, py)`, by Newton's method from the nearest node. `None` if Newton's method does not
     /// settle.
     pub fn project(&self, px: f64, py: f64) -> Option<(f64, f64)> {
-        let distance2 =
-            |k: usize| (self.nodes[k][0] - px).powi(2) + (self.nodes[k][1] - py).powi(2);
-        let nearest =
-            (0..self.nodes.len()).min_by(|&a, &b| distance2(a).total_cmp(&distance2(b)))?;
-        let k = nearest;
+        let k = self.grid.nearest(&self.nodes, px, py)?;
         let (lo, hi) = (
             if k == 0 {
                 -self.knots[1]
@@ -201,4 +319,44 @@ pub(super) fn foot_jet(x: &[f64], y: &[f64], px: f64, py: f64, t0: f64) -> Jet {
         t = t.add_scaled(-1.0, &g.mul(&gt.recip()));
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The binned search finds the node a scan of all nodes finds, for points near and far
+    /// from a ring of unequal chords.
+    #[test]
+    fn the_binned_nearest_node_is_the_scanned_one() {
+        let n = 97;
+        let nodes: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let t = std::f64::consts::PI * (i as f64 / (n - 1) as f64).powf(1.3);
+                let r = 1.0 + 0.3 * (3.0 * t).cos();
+                [2.0 + r * t.cos(), 0.6 * r * t.sin()]
+            })
+            .collect();
+        let grid = NodeGrid::new(&nodes);
+        let scan = |px: f64, py: f64| {
+            (0..n).min_by(|&a, &b| {
+                let da = (nodes[a][0] - px).powi(2) + (nodes[a][1] - py).powi(2);
+                let db = (nodes[b][0] - px).powi(2) + (nodes[b][1] - py).powi(2);
+                da.total_cmp(&db)
+            })
+        };
+        let mut checked = 0;
+        for i in 0..=120 {
+            for j in 0..=60 {
+                let (px, py) = (-3.0 + 10.0 * i as f64 / 120.0, -2.0 + 5.0 * j as f64 / 60.0);
+                assert_eq!(
+                    grid.nearest(&nodes, px, py),
+                    scan(px, py),
+                    "at ({px}, {py})"
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 121 * 61);
+    }
 }

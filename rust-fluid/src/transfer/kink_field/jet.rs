@@ -2,6 +2,11 @@
 //! coordinates as jets: what `ψ_J`'s bulk load `μ curl Δψ_J` needs (the kink field,
 //! `super`).
 
+/// The index pairs of the distinct second derivatives, and the triples of the distinct third
+/// ones: the products compute these and copy the rest.
+const PAIRS: [(usize, usize); 3] = [(0, 0), (0, 1), (1, 1)];
+const TRIPLES: [(usize, usize, usize); 4] = [(0, 0, 0), (0, 0, 1), (0, 1, 1), (1, 1, 1)];
+
 /// A function of (x, y) with its derivatives up to the third (forward-mode jet).
 #[derive(Clone, Copy, Debug)]
 pub struct Jet {
@@ -27,16 +32,16 @@ impl Jet {
         let mut out = Jet::constant(f[0]);
         for i in 0..2 {
             out.d[i] = f[1] * a.d[i];
-            for j in 0..2 {
-                out.h[i][j] = f[1] * a.h[i][j] + f[2] * a.d[i] * a.d[j];
-                for k in 0..2 {
-                    out.t[i][j][k] = f[1] * a.t[i][j][k]
-                        + f[2] * (a.h[i][j] * a.d[k] + a.h[i][k] * a.d[j] + a.h[j][k] * a.d[i])
-                        + f[3] * a.d[i] * a.d[j] * a.d[k];
-                }
-            }
         }
-        out
+        for (i, j) in PAIRS {
+            out.h[i][j] = f[1] * a.h[i][j] + f[2] * a.d[i] * a.d[j];
+        }
+        for (i, j, k) in TRIPLES {
+            out.t[i][j][k] = f[1] * a.t[i][j][k]
+                + f[2] * (a.h[i][j] * a.d[k] + a.h[i][k] * a.d[j] + a.h[j][k] * a.d[i])
+                + f[3] * a.d[i] * a.d[j] * a.d[k];
+        }
+        out.symmetrised()
     }
 
     pub fn mul(&self, b: &Jet) -> Self {
@@ -44,21 +49,32 @@ impl Jet {
         let mut out = Jet::constant(a.v * b.v);
         for i in 0..2 {
             out.d[i] = a.d[i] * b.v + a.v * b.d[i];
-            for j in 0..2 {
-                out.h[i][j] = a.h[i][j] * b.v + a.d[i] * b.d[j] + a.d[j] * b.d[i] + a.v * b.h[i][j];
-                for k in 0..2 {
-                    out.t[i][j][k] = a.t[i][j][k] * b.v
-                        + a.h[i][j] * b.d[k]
-                        + a.h[i][k] * b.d[j]
-                        + a.h[j][k] * b.d[i]
-                        + a.d[i] * b.h[j][k]
-                        + a.d[j] * b.h[i][k]
-                        + a.d[k] * b.h[i][j]
-                        + a.v * b.t[i][j][k];
-                }
-            }
         }
-        out
+        for (i, j) in PAIRS {
+            out.h[i][j] = a.h[i][j] * b.v + a.d[i] * b.d[j] + a.d[j] * b.d[i] + a.v * b.h[i][j];
+        }
+        for (i, j, k) in TRIPLES {
+            out.t[i][j][k] = a.t[i][j][k] * b.v
+                + a.h[i][j] * b.d[k]
+                + a.h[i][k] * b.d[j]
+                + a.h[j][k] * b.d[i]
+                + a.d[i] * b.h[j][k]
+                + a.d[j] * b.h[i][k]
+                + a.d[k] * b.h[i][j]
+                + a.v * b.t[i][j][k];
+        }
+        out.symmetrised()
+    }
+
+    /// The derivatives at the index pairs and triples outside [`PAIRS`] and [`TRIPLES`]
+    /// copied from their permutations inside (the derivatives are symmetric).
+    fn symmetrised(mut self) -> Self {
+        self.h[1][0] = self.h[0][1];
+        self.t[0][1][0] = self.t[0][0][1];
+        self.t[1][0][0] = self.t[0][0][1];
+        self.t[1][0][1] = self.t[0][1][1];
+        self.t[1][1][0] = self.t[0][1][1];
+        self
     }
 
     /// `self + s·b`.
@@ -118,36 +134,34 @@ impl Jet {
             for p in 0..2 {
                 out.d[i] += g.d[p] * inner[p].d[i];
             }
-            for j in 0..2 {
-                let mut s = 0.0;
-                for p in 0..2 {
-                    s += g.d[p] * inner[p].h[i][j];
-                    for q in 0..2 {
-                        s += g.h[p][q] * inner[p].d[i] * inner[q].d[j];
-                    }
-                }
-                out.h[i][j] = s;
-                for k in 0..2 {
-                    let mut s = 0.0;
-                    for p in 0..2 {
-                        let ap = inner[p];
-                        s += g.d[p] * ap.t[i][j][k];
-                        for q in 0..2 {
-                            let aq = inner[q];
-                            s += g.h[p][q]
-                                * (ap.h[i][j] * aq.d[k]
-                                    + ap.h[i][k] * aq.d[j]
-                                    + ap.d[i] * aq.h[j][k]);
-                            for r in 0..2 {
-                                s += g.t[p][q][r] * ap.d[i] * aq.d[j] * inner[r].d[k];
-                            }
-                        }
-                    }
-                    out.t[i][j][k] = s;
+        }
+        for (i, j) in PAIRS {
+            let mut s = 0.0;
+            for p in 0..2 {
+                s += g.d[p] * inner[p].h[i][j];
+                for q in 0..2 {
+                    s += g.h[p][q] * inner[p].d[i] * inner[q].d[j];
                 }
             }
+            out.h[i][j] = s;
         }
-        out
+        for (i, j, k) in TRIPLES {
+            let mut s = 0.0;
+            for p in 0..2 {
+                let ap = inner[p];
+                s += g.d[p] * ap.t[i][j][k];
+                for q in 0..2 {
+                    let aq = inner[q];
+                    s += g.h[p][q]
+                        * (ap.h[i][j] * aq.d[k] + ap.h[i][k] * aq.d[j] + ap.d[i] * aq.h[j][k]);
+                    for r in 0..2 {
+                        s += g.t[p][q][r] * ap.d[i] * aq.d[j] * inner[r].d[k];
+                    }
+                }
+            }
+            out.t[i][j][k] = s;
+        }
+        out.symmetrised()
     }
 }
 

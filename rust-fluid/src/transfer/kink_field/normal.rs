@@ -50,10 +50,9 @@ use crate::FluidError;
 pub struct NormalField {
     frame: Frame,
     smooth: SmoothCurve,
-    /// `(m, k_m, c_m)`: the mode `c_m sin(m u)` of the load per unit label `u` (m/s), its
-    /// wavenumber along the membrane `k_m = mπ/T` (1/m).
+    /// `(m, k_m, c_m e^{−k_m²σ²/2})`: the mode `c_m sin(m u)` of the load per unit label `u`
+    /// (m/s), its wavenumber along the membrane `k_m = mπ/T` (1/m), smoothed on the membrane.
     modes: Vec<(f64, f64, f64)>,
-    sigma: f64,
     /// The band's depth `δ` (m): the largest, if it varies along the membrane.
     pub depth: f64,
     /// `1/δ(u)` as a cosine series in the label (1/m).
@@ -121,10 +120,7 @@ impl NormalField {
             .map(|i| {
                 let start = i as f64 * step_u;
                 foot_parameter(
-                    &|u| {
-                        let (x, y) = smooth.eval(u);
-                        ([x[0], x[1], x[2], x[3]], [y[0], y[1], y[2], y[3]])
-                    },
+                    &|u| smooth.eval_first::<4>(u),
                     points[i][0],
                     points[i][1],
                     start,
@@ -143,7 +139,8 @@ impl NormalField {
                     .sum::<f64>()
                     * 2.0
                     / std::f64::consts::PI;
-                (mf, mf * std::f64::consts::PI / total, c)
+                let k = mf * std::f64::consts::PI / total;
+                (mf, k, c * (-0.5 * k * k * sigma * sigma).exp())
             })
             .collect();
         // Depth: a fraction of the equivalent radius, within the curve's reach.
@@ -221,7 +218,6 @@ impl NormalField {
             frame,
             smooth,
             modes,
-            sigma,
             depth,
             inverse_depth,
             decay,
@@ -246,17 +242,21 @@ impl NormalField {
         let mut f = Jet::constant(0.0);
         let (mut sum, mut st, mut sd, mut stt, mut std_, mut sdd) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let (mut sttt, mut sttd, mut stdd, mut sddd) = (0.0, 0.0, 0.0, 0.0);
-        let spread = if self.decay {
-            self.sigma * self.sigma + d * d
-        } else {
-            self.sigma * self.sigma
+        // The decay e^{−k_m²d²/2} = r^{m²} with r = e^{−k_1²d²/2} (k_m = m·k_1), by the
+        // recurrence r^{(m+1)²} = r^{m²}·r^{2m+1}; the modes' c_m carry e^{−k_m²σ²/2}.
+        let r = match self.modes.first() {
+            Some(&(_, k1, _)) if self.decay => (-0.5 * k1 * k1 * d * d).exp(),
+            _ => 1.0,
         };
+        let (mut decay, mut ratio) = (r, r * r * r);
         // sin mu and cos mu by the rotation recurrence (the modes are m = 1, 2, …).
         let (s1, c1) = u.sin_cos();
         let (mut s, mut co) = (0.0, 1.0);
         for &(m, k, c) in &self.modes {
             (s, co) = (s * c1 + co * s1, co * c1 - s * s1);
-            let e = c * (-0.5 * k * k * spread).exp();
+            let e = c * decay;
+            decay *= ratio;
+            ratio *= r * r;
             let (e1, e2, e3) = if self.decay {
                 let k2 = k * k;
                 (
@@ -310,10 +310,7 @@ impl NormalField {
             index(t) * step_u
         };
         foot_parameter(
-            &|u| {
-                let (a, b) = self.smooth.eval(u);
-                ([a[0], a[1], a[2], a[3]], [b[0], b[1], b[2], b[3]])
-            },
+            &|u| self.smooth.eval_first::<4>(u),
             x,
             y,
             start,
@@ -343,9 +340,12 @@ impl NormalField {
         let uj = foot_jet(&cx, &cy, x, y, u0);
         let dv = Jet::variable(d0, 1);
         let mut g = [0.0; 4];
+        // sin ku and cos ku by the rotation recurrence.
+        let (s1, c1) = u0.sin_cos();
+        let (mut sn, mut cs) = (-s1, c1);
         for (m, a) in self.inverse_depth.iter().enumerate() {
             let k = m as f64;
-            let (sn, cs) = (k * u0).sin_cos();
+            (sn, cs) = (sn * c1 + cs * s1, cs * c1 - sn * s1);
             g[0] += a * cs;
             g[1] -= a * k * sn;
             g[2] -= a * k * k * cs;

@@ -66,12 +66,21 @@ impl Spline {
 
     /// Value and first three derivatives at `s` (clamped into the knots' range).
     pub fn eval(&self, s: f64) -> [f64; 4] {
+        self.eval_in(self.interval(s), s)
+    }
+
+    /// The knot interval `[t_k, t_{k+1}]` of `s` (the first or the last outside the range).
+    pub fn interval(&self, s: f64) -> usize {
         let n = self.t.len();
-        let k = match self.t.partition_point(|&tk| tk <= s) {
+        match self.t.partition_point(|&tk| tk <= s) {
             0 => 0,
             p if p >= n => n - 2,
             p => p - 1,
-        };
+        }
+    }
+
+    /// [`Spline::eval`] on the piece of the interval `k` (of a spline on the same knots).
+    pub fn eval_in(&self, k: usize, s: f64) -> [f64; 4] {
         let h = self.t[k + 1] - self.t[k];
         let a = (self.t[k + 1] - s) / h;
         let b = (s - self.t[k]) / h;
