@@ -20,7 +20,7 @@
 pub mod rust_fem;
 pub mod sharp;
 
-use capsule_case::case::Case;
+use capsule_case::case::{Case, KinkCorrection};
 use capsule_case::mesh::{MeshChecksum, QuadMesh};
 use capsule_coupling::fluid::recording::Recording;
 use capsule_coupling::fluid::{FluidError, FluidSolver};
@@ -116,6 +116,12 @@ pub enum FluidSetupError {
     Sharp { case: PathBuf, cause: FluidError },
     #[error("--record {}: {cause}", path.display())]
     Record { path: PathBuf, cause: FluidError },
+    #[error(
+        "{}: coupling.kink_correction = \"field\": the FEniCSx fluid expects \"none\" or \
+         \"local\" (the kink field is built in the Rust fluid only: run it with --fluid rust)",
+        case.display()
+    )]
+    KinkFieldRustOnly { case: PathBuf },
     #[error("--np {0}: expected at least 1 process")]
     ProcessCount(usize),
     #[error("{}: {message}", dir.display())]
@@ -190,6 +196,11 @@ impl Fluid {
         choice: &FluidChoice,
     ) -> Result<Self, FluidSetupError> {
         let f = &choice.fenicsx;
+        if case.coupling.kink_correction == KinkCorrection::Field {
+            return Err(FluidSetupError::KinkFieldRustOnly {
+                case: case.source.clone(),
+            });
+        }
         if f.np == 0 {
             return Err(FluidSetupError::ProcessCount(0));
         }

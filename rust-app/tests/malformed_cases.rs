@@ -187,6 +187,12 @@ fn malformed() -> Vec<(String, String, &'static str)> {
         "[coupling]\nsampling = \"basis\"\nkink_correction = \"local\"\n[output]",
         "coupling.kink_correction",
     );
+    // The kink field: Stokes flow only (the CI case is unsteady).
+    bad(
+        "[output]",
+        "[coupling]\nkink_correction = \"field\"\n[output]",
+        "coupling.kink_correction",
+    );
     bad(
         "[output]",
         "[coupling]\nstream_spline = \"b-spline\"\n[output]",

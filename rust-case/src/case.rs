@@ -247,6 +247,11 @@ pub enum KinkCorrection {
     /// The local tangential self-mobility `c·h_n·f_τ/μ` added along the membrane (calibrated
     /// for the stream-function sampling with adjoint spreading).
     Local,
+    /// The tangential load carried into the Rust fluid as a smooth body force whose velocity
+    /// has the kink, in the membrane's own frame (capsule-fluid's `transfer::kink_field`,
+    /// docs/STUDIES.md §3, "The kink in the transfer: the membrane's frame"): one capsule on
+    /// the axis of the half channel, quasi-steady Stokes, the Rust fluid only.
+    Field,
 }
 
 impl KinkCorrection {
@@ -254,6 +259,7 @@ impl KinkCorrection {
         match self {
             KinkCorrection::None => "none",
             KinkCorrection::Local => "local",
+            KinkCorrection::Field => "field",
         }
     }
 }

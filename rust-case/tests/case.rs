@@ -627,3 +627,46 @@ fn the_stream_splines_names_are_the_case_files() {
     }
     assert_eq!(StreamSpline::from_name("b-spline"), None);
 }
+
+/// `coupling.kink_correction = "field"` is the Rust fluid's membrane-frame kink field: one
+/// half ring on the axis, quasi-steady Stokes, the stream-function transfer. Each other
+/// scene is refused by the key, with why.
+#[test]
+fn the_kink_field_is_accepted_for_one_capsule_on_the_axis_in_stokes_flow_only() {
+    let field = |extra: &[(&'static str, Option<&'static str>)]| {
+        let mut edits = vec![
+            ("fluid.inertia", Some("\"none\"")),
+            ("coupling.kink_correction", Some("\"field\"")),
+        ];
+        edits.extend_from_slice(extra);
+        edits
+    };
+    let case = parse(&field(&[])).expect("one capsule on the axis in Stokes flow");
+    assert_eq!(case.coupling.kink_correction.name(), "field");
+    for (edits, why) in [
+        (
+            field(&[("fluid.inertia", Some("\"unsteady\""))]),
+            "unsteady",
+        ),
+        (field(&[("capsule.centre_y", Some("0.05e-3"))]), "axis"),
+        (
+            field(&[("coupling.sampling", Some("\"basis\""))]),
+            "stream-function",
+        ),
+    ] {
+        let msg = error(&edits);
+        assert_names(&msg, "coupling.kink_correction", "\"field\"");
+        assert!(msg.contains(why), "{why} not in: {msg}");
+    }
+    // Two capsules on the axis: the field carries one ring's load.
+    let two = text(&field(&[]))
+        + "\n[[capsule]]\nradius_ratio = 1.0\ncapillary_number = 0.06\ncentre_x = 3.0e-3\n";
+    let two = two.replacen("[capsule]\n", "[[capsule]]\n", 1);
+    let msg = Case::from_str(&two, "cases/test_case.toml")
+        .expect_err("two capsules")
+        .to_string();
+    assert!(
+        msg.contains("coupling.kink_correction") && msg.contains("has 2"),
+        "{msg}"
+    );
+}

@@ -523,6 +523,10 @@ impl AsTable for Resolved<'_> {
                 KinkCorrection::Local => {
                     "local tangential self-mobility c·h_n·f_τ/μ added along the membrane"
                 }
+                KinkCorrection::Field => {
+                    "the tangential load as a smooth body force in the membrane's frame \
+                     (the Rust fluid only)"
+                }
             },
         );
 

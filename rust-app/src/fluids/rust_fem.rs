@@ -3,11 +3,13 @@
 //! Built from a validated case: the case's mesh (`Case::quad_mesh`), its fluid settings
 //! (discretisation, viscous form, the resolved inertia, time scheme) and its flow (`V̄`,
 //! initial state). Positions, forces, velocities and pressures cross this door in SI; the
-//! solver scales internally.
+//! solver scales internally. `coupling.kink_correction = "field"` switches on the solver's
+//! membrane-frame kink field (`KinkSettings::membrane_frame`).
 
 use capsule_case::case::Case;
-use capsule_case::case::InitialFlow;
+use capsule_case::case::{InitialFlow, KinkCorrection};
 use capsule_coupling::fluid::{create_dir, FluidError, FluidSolver, StepResult};
+use capsule_fluid::transfer::kink_field::KinkSettings;
 use capsule_fluid::{ChannelFlow, FluidSettings, NewtonSettings, PressureSpace};
 use nalgebra::Vector2;
 use std::path::Path;
@@ -57,7 +59,10 @@ impl RustFem {
     /// Discretise the case's channel with its fluid settings.
     pub fn new(case: &Case) -> Result<Self, FluidError> {
         let settings = fluid_settings(case)?;
-        let flow = ChannelFlow::new(&case.quad_mesh(), settings).map_err(convert)?;
+        let mut flow = ChannelFlow::new(&case.quad_mesh(), settings).map_err(convert)?;
+        if case.coupling.kink_correction == KinkCorrection::Field {
+            flow.kink_transfer = Some(KinkSettings::membrane_frame());
+        }
         Ok(RustFem {
             flow,
             initial: case.flow.initial,

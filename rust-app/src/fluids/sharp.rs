@@ -53,7 +53,7 @@ impl SharpStokes {
         if case.coupling.kink_correction != KinkCorrection::None {
             return refuse(
                 "coupling.kink_correction",
-                "\"local\"".into(),
+                format!("\"{}\"", case.coupling.kink_correction.name()),
                 "\"none\" (the membrane is sharp: there is no kink to correct)",
             );
         }

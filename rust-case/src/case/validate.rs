@@ -160,6 +160,7 @@ pub(super) fn validate(raw: CaseFile, path: &Path, text: &str) -> Checked<Case> 
         coupling,
         output,
     };
+    kink_field_scene(&c, &case)?;
     super::limits::check(&case, super::limits::machine_memory())
         .map_err(|r| c.invalid(&r.key, r.value, r.expected))?;
     // After the limits: the defaults need the mesh's smallest cell, and a mesh the limits
@@ -433,15 +434,15 @@ fn coupling(c: &Checker, f: &CouplingFile, discretisation: Discretisation) -> Ch
     }
     let spreading = f.spreading.unwrap_or(Spreading::Adjoint);
     let kink_correction = f.kink_correction.unwrap_or(KinkCorrection::None);
-    if kink_correction == KinkCorrection::Local
+    if kink_correction != KinkCorrection::None
         && (sampling, spreading) != (Sampling::StreamFunction, Spreading::Adjoint)
     {
         return Err(c.invalid(
             "coupling.kink_correction",
-            "\"local\"".into(),
+            format!("\"{}\"", kink_correction.name()),
             format!(
-                "\"none\" with sampling = \"{}\" and spreading = \"{}\": the local \
-                 correction is calibrated for sampling = \"stream-function\" with spreading = \
+                "\"none\" with sampling = \"{}\" and spreading = \"{}\": the kink \
+                 corrections are built for sampling = \"stream-function\" with spreading = \
                  \"adjoint\" only",
                 sampling.name(),
                 spreading.name()
@@ -547,4 +548,42 @@ fn output(c: &Checker, f: &OutputFile, name: &str) -> Checked<Output> {
             "steps between checkpoints (0: never)",
         )?,
     })
+}
+
+/// `coupling.kink_correction = "field"` carries the tangential load of one half ring on the
+/// axis, in quasi-steady Stokes flow (its load has no `ρ∂u_J/∂t`).
+fn kink_field_scene(c: &Checker, case: &Case) -> Checked<()> {
+    if case.coupling.kink_correction != KinkCorrection::Field {
+        return Ok(());
+    }
+    let refuse = |why: String| {
+        Err(c.invalid(
+            "coupling.kink_correction",
+            "\"field\"".into(),
+            format!("\"none\" or \"local\" here: {why}"),
+        ))
+    };
+    if case.capsules.len() != 1 {
+        return refuse(format!(
+            "the kink field carries one capsule's load, and the case has {}",
+            case.capsules.len()
+        ));
+    }
+    let (domain, _) = case.resolved_domain();
+    if domain != Domain::Half {
+        return refuse(
+            "the kink field needs the capsule on the axis of the half channel (centre_y = 0, \
+             channel.domain = \"half\" or \"auto\")"
+                .into(),
+        );
+    }
+    let (inertia, _) = case.resolved_inertia();
+    if inertia != Inertia::None {
+        return refuse(format!(
+            "the kink field is built for quasi-steady Stokes flow (fluid.inertia = \"none\"), \
+             and the case resolves to {}",
+            format!("{inertia:?}").to_lowercase()
+        ));
+    }
+    Ok(())
 }

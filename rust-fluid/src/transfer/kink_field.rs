@@ -271,6 +271,23 @@ impl Default for KinkSettings {
     }
 }
 
+impl KinkSettings {
+    /// The membrane-frame field of `coupling.kink_correction = "field"`: the load smoothed
+    /// over σ = 2 cells, the band half the equivalent radius deep (capped along the membrane,
+    /// `normal`'s module doc), the modes decaying below the membrane; the settings of the
+    /// coupled runs in docs/STUDIES.md §3, "The kink in the transfer: the membrane's frame".
+    pub fn membrane_frame() -> Self {
+        KinkSettings {
+            smoothing: 2.0,
+            frame: KinkFrame::Normal {
+                band: 0.5,
+                decay: true,
+            },
+            ..KinkSettings::default()
+        }
+    }
+}
+
 impl KinkField {
     /// From the half ring's nodes `points` (m; the first and the last on the axis) and its
     /// nodal forces `forces` (N/m, Eq. 18): the field, and the nodal forces with their
