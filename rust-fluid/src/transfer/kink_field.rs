@@ -35,17 +35,19 @@
 //! carried in a band whose depth follows its width, so that a mode decays into the capsule
 //! over a depth of the order of its wavelength.
 //!
-//! **Status: a study option of the Rust fluid** (`ChannelFlow::kink_transfer`), not a case
-//! key. On a fixed circle it removes the tangential load's first order, with order 3.3 and the
-//! analytic field's limit (`examples/interface_order.rs`, `tests/interface_order.rs`). Coupled
-//! runs are not right yet: the field carries every mode of `J` across the whole band, and the
-//! modes the mesh resolves poorly give negative mobilities and spurious inlet pressures
-//! (`examples/kink_mobility.rs`); on a deformed frozen shape its ΔP is far from the sharp
-//! fluid's, the polar bands being thin where the membrane runs along the ray
-//! (`rust-app/examples/frozen_shape.rs --kink-field`; docs/STUDIES.md §3, "The kink in the
-//! transfer: a first prototype"). [`KinkFrame::Normal`] builds the field in the membrane's
-//! own frame instead (`normal`'s module doc; docs/STUDIES.md §3, "The kink in the transfer:
-//! the membrane's frame"): right on the throat's frozen shapes, not yet on coupled runs.
+//! **Status: a case key of the Rust fluid**, `coupling.kink_correction = "field"`, which sets
+//! `ChannelFlow::kink_transfer` to [`KinkSettings::membrane_frame`]. On a fixed circle the
+//! polar frame removes the tangential load's first order, with order 3.3 and the analytic
+//! field's limit (`examples/interface_order.rs`, `tests/interface_order.rs`), but on coupled
+//! runs it is wrong: it carries every mode of `J` across the whole band, and the modes the
+//! mesh resolves poorly give negative mobilities and spurious inlet pressures
+//! (`examples/kink_mobility.rs`). On the throat's deformed shapes its bands are thin where the
+//! membrane runs along the ray (`rust-app/examples/frozen_shape.rs --kink-field`;
+//! docs/STUDIES.md §3, "The kink in the transfer: a first prototype"). [`KinkFrame::Normal`]
+//! builds the field in the membrane's own frame instead (`normal`'s module doc). It is right on
+//! the frozen shapes, and coupled its peak ΔP converges at an observed order of 2.8 to the
+//! sharp fluid's limit (docs/STUDIES.md §3, "The kink in the transfer: the membrane's frame"
+//! and "The normal field's cost, and two more levels").
 //! Quasi-steady Stokes only: in unsteady Stokes `ρ∂u_J/∂t` is not small (the
 //! capsule's Reynolds number is 0.35 on the paper case) and would have to enter the step's
 //! load.

@@ -32,13 +32,15 @@
 //! `μ(∂u_J/∂n)_in = f_τ τ` of the smoothed tangential load exactly (no `|∇e|` factor as in
 //! the polar frame). What the Gaussian smooths away stays a point force.
 //!
-//! **Status: a study option** (`KinkFrame::Normal`). On the circle it removes the
-//! tangential first order (`examples/interface_order.rs`); on frozen shapes of the throat its
-//! tangential velocity error falls at order 1.6–1.8 from 162×18 to 324×36, 14–19 times below
-//! the point forces' there. Coupled (scene A, against the sharp limit) the peak's error is
-//! −0.193 / −0.068 / −0.024 % on 81×9 / 162×18 / 243×27, but the envelope and the depth
-//! still move it by 0.24 % on 162×18 and 0.05 % on 243×27, and a 162×18 run took 250–400 s
-//! (docs/STUDIES.md §3).
+//! **Status: the case key `coupling.kink_correction = "field"`** (`KinkFrame::Normal` with
+//! `KinkSettings::membrane_frame`). On the circle it removes the tangential first order
+//! (`examples/interface_order.rs`). On frozen shapes of the throat its tangential velocity
+//! error falls at order 1.6–1.8 from 162×18 to 324×36, 14–19 times below the point forces'
+//! there. Coupled, on scene A, the peak's error against the sharp limit is −0.193 / −0.068 /
+//! −0.024 / −0.012 / −0.0055 % on 81×9 … 486×54. That is an observed order of 2.8 from the
+//! runs alone, with a Richardson limit 0.0024 % from the sharp fluid's, and a GCI of 0.0038 %
+//! on 486×54. A run costs about 36 times the local correction's CPU time on 81×9
+//! (docs/STUDIES.md §3, "The normal field's cost, and two more levels").
 
 use super::frame::{foot_jet, foot_parameter, Frame};
 use super::jet::Jet;
