@@ -59,19 +59,23 @@ def run(args):
     return 0
 
 
+class LadderError(ValueError):
+    """A run directory that is not a complete run (the message names its file)."""
+
+
 def levels(dirs):
-    """(ny, peak) of each run directory, coarse to fine; a clear error for one that is not a
-    complete run."""
+    """(ny, peak) of each run directory, coarse to fine; :class:`LadderError` for one that is
+    not a complete run."""
     out = []
     for d in dirs:
         path = Path(d) / "summary.json"
         try:
             s = json.loads(path.read_text())
         except (OSError, ValueError) as e:
-            raise SystemExit(f"error: {path}: {e}: expected the summary of a `capsule run`")
+            raise LadderError(f"{path}: {e}: expected the summary of a `capsule run`")
         if not s.get("complete") or s.get("peak_pressure_pa") is None:
-            raise SystemExit(f"error: {path}: complete = {s.get('complete')}: expected a "
-                             "complete run with a peak")
+            raise LadderError(f"{path}: complete = {s.get('complete')}: expected a "
+                              "complete run with a peak")
         out.append((s["settings"]["mesh"]["ny"], s["peak_pressure_pa"]))
     return sorted(out)
 
@@ -131,7 +135,11 @@ def main():
     p.add_argument("dirs", nargs="+")
     p.add_argument("--reference", type=float, default=SHARP_LIMIT_PA)
     args = ap.parse_args()
-    return run(args) if args.cmd == "run" else report(args)
+    try:
+        return run(args) if args.cmd == "run" else report(args)
+    except LadderError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -43,7 +43,15 @@ def test_a_run_that_did_not_finish_is_refused_by_its_file(tmp_path):
             "complete": complete, "peak_pressure_pa": 0.355,
             "settings": {"mesh": {"ny": 18 if complete else 27}}}))
     assert kf.levels([good]) == [(18, 0.355)]
-    with pytest.raises(SystemExit, match=r"b/summary.json: complete = False"):
+    with pytest.raises(kf.LadderError, match=r"b/summary.json: complete = False"):
         kf.levels([good, bad])
-    with pytest.raises(SystemExit, match=r"c/summary.json"):
+    with pytest.raises(kf.LadderError, match=r"c/summary.json"):
         kf.levels([tmp_path / "c"])
+
+
+def test_the_report_of_a_missing_run_exits_2_naming_it(tmp_path):
+    import subprocess
+    proc = subprocess.run([sys.executable, str(STUDIES / "accuracy" / "kink_field.py"), "report",
+                           str(tmp_path / "missing")], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "missing/summary.json" in proc.stderr and "Traceback" not in proc.stderr
